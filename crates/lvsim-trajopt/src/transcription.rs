@@ -24,7 +24,7 @@
 use std::collections::HashMap;
 
 use crate::collocation::{Method, PointSpec, discretize};
-use crate::model::{Dims, ModelError};
+use crate::model::{Dims, InputMask, ModelError};
 use crate::nlp::{EvalError, IterationInfo, Nlp};
 use crate::problem::{Bound, End, Problem};
 
@@ -188,6 +188,10 @@ pub struct Transcription<'p> {
     xbuf: Vec<f64>,
     out: Vec<Vec<f64>>,
     jac: Vec<Vec<f64>>,
+    /// Per phase: the point inputs seen active (non-zero Jacobian column) at any point of
+    /// any Jacobian evaluated so far, starting with every point of the initial guess; the
+    /// Hessian pass seeds only these (see [`crate::model::InputMask`]).
+    active: Vec<InputMask>,
     /// Observer of solver iterations.
     pub on_iteration: Option<IterationHook<'p>>,
     /// Number of model evaluations per kind (values, Jacobians, Hessians), for benchmarks.
@@ -763,12 +767,22 @@ impl<'p> Transcription<'p> {
             xbuf: vec![0.0; n],
             out,
             jac,
+            active: vec![InputMask::empty(); problem.phases.len()],
             on_iteration: None,
             evaluations: [0; 3],
         };
         // Check the model at the guess, and set the objective scale.
         let x0 = t.start.clone();
         t.eval_points(&x0, false)?;
+        // Active inputs of the Hessian pass: united over all points of the guess (and widened
+        // by every later Jacobian evaluation in `eval_points`).
+        // If a Jacobian is not available at the guess, fall back to the full pass.
+        if t.eval_points(&x0, true).is_err() {
+            for (a, ph) in t.active.iter_mut().zip(&t.phases) {
+                *a = InputMask::all(ph.dims.nz());
+            }
+        }
+        t.evaluations[1] = 0;
         let f0 = t
             .objective_unscaled(&x0)
             .map_err(|e| TranscriptionError::Model {
@@ -839,7 +853,10 @@ impl<'p> Transcription<'p> {
                 let out = &mut self.out[pi][j * no..(j + 1) * no];
                 let r = if with_jac {
                     let jac = &mut self.jac[pi][j * no * nz..(j + 1) * no * nz];
-                    model.jacobian(&z[..nz], out, jac)
+                    let r = model.jacobian(&z[..nz], out, jac);
+                    // An input believed inert with a non-zero column: seed it from now on.
+                    self.active[pi].widen_from_jacobian(d, jac);
+                    r
                 } else {
                     model.values(&z[..nz], out)
                 };
@@ -1316,19 +1333,21 @@ impl Nlp for Transcription<'_> {
                         z[nz - 1] = t;
                         t
                     };
-                    let wp_full: Vec<f64> = if wp.is_empty() {
-                        vec![0.0; d.np]
+                    let zeros = [0.0; 3 * crate::model::MAX_POINT_INPUTS];
+                    let wp_full: &[f64] = if wp.is_empty() {
+                        &zeros[..d.np.min(zeros.len())]
                     } else {
-                        wp.to_vec()
+                        wp
                     };
                     let mut phi_t = 0.0;
                     model
-                        .hessian(
+                        .hessian_active(
+                            self.active[pi],
                             &z[..nz],
                             big_t,
                             wfj,
                             wl,
-                            &wp_full,
+                            wp_full,
                             &mut phi_t,
                             &mut gphi[..nz],
                             &mut h[..nz * nz],

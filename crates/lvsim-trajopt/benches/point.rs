@@ -1,0 +1,103 @@
+//! Per-point cost of the model derivatives on the Betts shuttle entry problem
+//! (flight-path states, α and bank controls: n_z = 10): values, Jacobian, the reference
+//! Hessian (full Dual2 pass over all inputs), the Hessian over the active inputs only (the
+//! transcription's path) and the packed pass over all inputs.
+
+#![allow(clippy::unwrap_used, clippy::panic)] // benchmark set-up may unwrap
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use lvsim_trajopt::model::InputMask;
+
+fn bench(c: &mut Criterion) {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/trajopt/betts-shuttle-crossrange.toml");
+    let case = lvsim_trajopt::ocp_file::load_problem(&file).unwrap_or_else(|e| panic!("{e}"));
+    let phase = &case.problem.phases[0];
+    let m = &phase.model;
+    let d = m.dims();
+    let g = &phase.guess;
+    let point = |i: usize| {
+        let mut z = g.states[i].clone();
+        z.extend(&g.controls[i]);
+        z.push(g.time_s[i]);
+        z
+    };
+    let mut out = vec![0.0; d.nout()];
+    let mut jac = vec![0.0; d.nout() * d.nz()];
+    // Active inputs over all guess points, as the transcription finds them.
+    let mut active = InputMask::empty();
+    for i in 0..g.time_s.len() {
+        m.jacobian(&point(i), &mut out, &mut jac).unwrap();
+        active.widen_from_jacobian(d, &jac);
+    }
+    eprintln!("n_z = {}, active inputs = {}", d.nz(), active.count());
+    let z = point(g.time_s.len() / 2);
+    let w_f = vec![0.3; d.nx];
+    let w_p = vec![0.1; d.np];
+    let mut phi = 0.0;
+    let mut gp = vec![0.0; d.nz()];
+    let mut h = vec![0.0; d.nz() * d.nz()];
+    let mut grp = c.benchmark_group("shuttle_point");
+    grp.bench_function("values", |b| {
+        b.iter(|| m.values(black_box(&z), &mut out).unwrap())
+    });
+    grp.bench_function("jacobian", |b| {
+        b.iter(|| m.jacobian(black_box(&z), &mut out, &mut jac).unwrap())
+    });
+    grp.bench_function("hessian_reference", |b| {
+        b.iter(|| {
+            m.hessian(
+                black_box(&z),
+                2000.0,
+                &w_f,
+                0.0,
+                &w_p,
+                &mut phi,
+                &mut gp,
+                &mut h,
+            )
+            .unwrap()
+        })
+    });
+    grp.bench_function("hessian_active", |b| {
+        b.iter(|| {
+            m.hessian_active(
+                active,
+                black_box(&z),
+                2000.0,
+                &w_f,
+                0.0,
+                &w_p,
+                &mut phi,
+                &mut gp,
+                &mut h,
+            )
+            .unwrap()
+        })
+    });
+    // The packed type over all inputs (no inert-input reduction), to separate the two gains.
+    let all = InputMask::all(d.nz());
+    grp.bench_function("hessian_packed_all_inputs", |b| {
+        b.iter(|| {
+            m.hessian_active(
+                all,
+                black_box(&z),
+                2000.0,
+                &w_f,
+                0.0,
+                &w_p,
+                &mut phi,
+                &mut gp,
+                &mut h,
+            )
+            .unwrap()
+        })
+    });
+    grp.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
