@@ -156,6 +156,14 @@ pub trait PhaseModel: Send + Sync {
     fn control_names(&self) -> Vec<String>;
     /// Names of the path-constraint functions (with unit suffixes).
     fn path_names(&self) -> Vec<String>;
+    /// States whose rate is identically zero by construction (whatever the inputs), e.g.
+    /// the propellant of a phase without a burning tank. Where such a state is also fixed to
+    /// one value at every point by its bounds, the transcription omits its defect rows (they
+    /// would be `0 = 0` rows with no free variable: a rank-deficient constraint Jacobian that
+    /// IPOPT has to regularize at every iteration). Default: none.
+    fn constant_states(&self) -> Vec<bool> {
+        vec![false; self.dims().nx]
+    }
     /// Rates, path functions and integrand at `(t, x, u)`.
     fn eval<S: Scalar>(
         &self,
@@ -178,6 +186,8 @@ pub trait PointFunctions: Send + Sync {
     fn control_names(&self) -> Vec<String>;
     /// Path-function names.
     fn path_names(&self) -> Vec<String>;
+    /// States whose rate is identically zero ([`PhaseModel::constant_states`]).
+    fn constant_states(&self) -> Vec<bool>;
     /// Outputs `[f; path; integrand]` at `z = [x, u, t]`.
     fn values(&self, z: &[f64], out: &mut [f64]) -> Result<(), ModelError>;
     /// Outputs and their Jacobian w.r.t. `z` (row-major, `nout × nz`).
@@ -455,6 +465,9 @@ impl<M: PhaseModel> PointFunctions for M {
     }
     fn path_names(&self) -> Vec<String> {
         PhaseModel::path_names(self)
+    }
+    fn constant_states(&self) -> Vec<bool> {
+        PhaseModel::constant_states(self)
     }
     fn values(&self, z: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
         let d = PhaseModel::dims(self);

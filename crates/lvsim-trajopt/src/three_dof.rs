@@ -365,11 +365,27 @@ impl ThreeDofPhase {
         u: &[S],
     ) -> Result<(SVector<S, 7>, Evaluation<S>), ModelError> {
         let xm = model_state(&self.model, self.form, x);
+        self.evaluate_model_state(t, &xm, u, true)
+    }
+
+    /// As [`ThreeDofPhase::evaluate`] from the simulator's state `xm` (already converted
+    /// from the phase's state form). Without `outputs`, the evaluation's output-only
+    /// quantities are NaN ([`ThreeDof::evaluate_rates`]; the rates are bitwise the same).
+    fn evaluate_model_state<S: Scalar>(
+        &self,
+        t: S,
+        xm: &[S; 7],
+        u: &[S],
+        outputs: bool,
+    ) -> Result<(SVector<S, 7>, Evaluation<S>), ModelError> {
         let xs = SVector::<S, 7>::from_fn(|i, _| xm[i]);
         let c = self.controls(t, u);
-        self.model
-            .evaluate(t, &xs, &c)
-            .map_err(|e| ModelError::Model(e.to_string()))
+        let r = if outputs {
+            self.model.evaluate(t, &xs, &c)
+        } else {
+            self.model.evaluate_rates(t, &xs, &c)
+        };
+        r.map_err(|e| ModelError::Model(e.to_string()))
     }
 }
 
@@ -506,6 +522,13 @@ impl PhaseModel for ThreeDofPhase {
             nl: usize::from(self.integrand.is_some()),
         }
     }
+    /// The propellant when no tank burns: the mass flow is then zero whatever the inputs
+    /// (engines and tank-fed RCS draw only from the burning tank).
+    fn constant_states(&self) -> Vec<bool> {
+        let mut c = vec![false; 7];
+        c[6] = self.model.body.burning.is_none();
+        c
+    }
     fn state_names(&self) -> Vec<String> {
         match self.form {
             StateForm::Ecef => STATE_NAMES.iter().map(|s| s.to_string()).collect(),
@@ -530,8 +553,10 @@ impl PhaseModel for ThreeDofPhase {
         path: &mut [S],
         integrand: &mut [S],
     ) -> Result<(), ModelError> {
-        let (dx, ev) = self.evaluate(t, x, u)?;
         let xm = model_state(&self.model, self.form, x);
+        // The evaluation's outputs are needed only by path constraints and integrands.
+        let outputs = !self.path.is_empty() || self.integrand.is_some();
+        let (dx, ev) = self.evaluate_model_state(t, &xm, u, outputs)?;
         match self.form {
             StateForm::Ecef => f.copy_from_slice(dx.as_slice()),
             StateForm::FlightPath => {

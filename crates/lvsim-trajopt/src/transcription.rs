@@ -151,6 +151,8 @@ struct PhaseLayout {
     tf: usize,
     rows: Vec<crate::collocation::RowSpec>,
     defect_row0: usize,
+    /// The state components with defect rows (see [`crate::model::PhaseModel::constant_states`]).
+    dcomps: Vec<usize>,
     /// Per point: Hessian value index for each (a, b) with a ≥ b over the point's local
     /// variables [x, u, t₀, t_f] (row-major over the local square, unused above the diagonal).
     hess_idx: Vec<Vec<usize>>,
@@ -192,6 +194,8 @@ pub struct Transcription<'p> {
     /// any Jacobian evaluated so far, starting with every point of the initial guess; the
     /// Hessian pass seeds only these (see [`crate::model::InputMask`]).
     active: Vec<InputMask>,
+    /// Per phase: the per-point Hessian blocks of one Hessian evaluation (see `hess_stride`).
+    hbuf: Vec<Vec<f64>>,
     /// Observer of solver iterations.
     pub on_iteration: Option<IterationHook<'p>>,
     /// Number of model evaluations per kind (values, Jacobians, Hessians), for benchmarks.
@@ -497,10 +501,23 @@ impl<'p> Transcription<'p> {
                 v.push(tf);
                 v
             };
-            // Defect rows.
+            // Defect rows, for every state except those with an identically zero rate that
+            // the bounds fix to one value at every point (their rows would be 0 = 0).
+            let constant = ph.model.constant_states();
+            let dcomps: Vec<usize> = (0..d.nx)
+                .filter(|&i| {
+                    let fixed_value = |p: &Point| {
+                        let (lo, hi) = (var_lo[p.x + i], var_hi[p.x + i]);
+                        (lo == hi).then_some(lo)
+                    };
+                    let c0 = points.first().and_then(fixed_value);
+                    let fixed = c0.is_some() && points.iter().all(|p| fixed_value(p) == c0);
+                    !(constant.get(i).copied().unwrap_or(false) && fixed)
+                })
+                .collect();
             let defect_row0 = m;
             for r in &rows {
-                for comp in 0..d.nx {
+                for &comp in &dcomps {
                     let row = m;
                     m += 1;
                     con_lo.push(0.0);
@@ -657,6 +674,7 @@ impl<'p> Transcription<'p> {
                 tf,
                 rows,
                 defect_row0,
+                dcomps,
                 hess_idx,
                 method,
                 mesh: mesh.clone(),
@@ -743,6 +761,10 @@ impl<'p> Transcription<'p> {
             .iter()
             .map(|p| vec![0.0; p.points.len() * p.dims.nout() * p.dims.nz()])
             .collect();
+        let hbuf = phases
+            .iter()
+            .map(|p| vec![0.0; p.points.len() * hess_stride(p.dims)])
+            .collect();
         let mut t = Self {
             problem,
             phases,
@@ -768,6 +790,7 @@ impl<'p> Transcription<'p> {
             out,
             jac,
             active: vec![InputMask::empty(); problem.phases.len()],
+            hbuf,
             on_iteration: None,
             evaluations: [0; 3],
         };
@@ -824,8 +847,84 @@ impl<'p> Transcription<'p> {
         }
     }
 
-    fn point_z(&self, pi: usize, j: usize, x: &[f64], z: &mut [f64]) -> f64 {
-        let ph = &self.phases[pi];
+    /// Evaluates the model at every collocated point (values, or values and Jacobians).
+    ///
+    /// The points are independent, so they are evaluated in parallel (rayon's pool, sized
+    /// by `RAYON_NUM_THREADS` or the number of cores); the first failing point in point
+    /// order is reported, whatever the scheduling.
+    fn eval_points(&mut self, x: &[f64], with_jac: bool) -> Result<(), TranscriptionError> {
+        use rayon::prelude::*;
+        for pi in 0..self.phases.len() {
+            let ph = &self.phases[pi];
+            let d = ph.dims;
+            let (nz, no) = (d.nz(), d.nout());
+            let model = &*self.problem.phases[pi].model;
+            let npts = ph.points.len();
+            let one = |j: usize, out: &mut [f64], jac: Option<&mut [f64]>| {
+                if ph.points[j].u.is_none() {
+                    return Ok(());
+                }
+                let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
+                let t = point_inputs(ph, j, x, &mut z);
+                match jac {
+                    Some(jac) => model.jacobian(&z[..nz], out, jac),
+                    None => model.values(&z[..nz], out),
+                }
+                .map_err(|e| (t, e))
+            };
+            let out = &mut self.out[pi][..npts * no];
+            let results: Vec<Result<(), (f64, crate::model::ModelError)>> = if with_jac {
+                let jac = &mut self.jac[pi][..npts * no * nz];
+                out.par_chunks_mut(no)
+                    .zip(jac.par_chunks_mut(no * nz))
+                    .enumerate()
+                    .with_min_len(PAR_MIN_POINTS)
+                    .map(|(j, (o, jc))| one(j, o, Some(jc)))
+                    .collect()
+            } else {
+                out.par_chunks_mut(no)
+                    .enumerate()
+                    .with_min_len(PAR_MIN_POINTS)
+                    .map(|(j, o)| one(j, o, None))
+                    .collect()
+            };
+            if let Some(Err((t, source))) = results.into_iter().find(Result::is_err) {
+                return Err(TranscriptionError::Model {
+                    phase: self.problem.phases[pi].name.clone(),
+                    t,
+                    source,
+                });
+            }
+            if with_jac {
+                // An input believed inert with a non-zero column: seed it from now on.
+                for (j, jac) in self.jac[pi][..npts * no * nz]
+                    .chunks_exact(no * nz)
+                    .enumerate()
+                {
+                    if self.phases[pi].points[j].u.is_some() {
+                        self.active[pi].widen_from_jacobian(d, jac);
+                    }
+                }
+            }
+            self.evaluations[usize::from(with_jac)] += npts;
+        }
+        Ok(())
+    }
+}
+
+/// Length of one point's slot in the Hessian work buffer: `nz × nz` Hessian, `nz` gradient of
+/// φ_T, one flag.
+fn hess_stride(d: Dims) -> usize {
+    d.nz() * d.nz() + d.nz() + 1
+}
+
+/// Fewest points per parallel task (a Jacobian costs a few µs, a Hessian tens of µs; rayon's
+/// per-task overhead is ~1 µs).
+const PAR_MIN_POINTS: usize = 4;
+
+/// Inputs `z = [x, u, t]` of point `j` of a phase from the NLP variables `x`; returns `t`.
+fn point_inputs(ph: &PhaseLayout, j: usize, x: &[f64], z: &mut [f64]) -> f64 {
+    {
         let p = &ph.points[j];
         let d = ph.dims;
         z[..d.nx].copy_from_slice(&x[p.x..p.x + d.nx]);
@@ -837,40 +936,9 @@ impl<'p> Transcription<'p> {
         z[d.nx + d.nu] = t;
         t
     }
+}
 
-    /// Evaluates the model at every collocated point (values, or values and Jacobians).
-    fn eval_points(&mut self, x: &[f64], with_jac: bool) -> Result<(), TranscriptionError> {
-        let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
-        for pi in 0..self.phases.len() {
-            let d = self.phases[pi].dims;
-            let (nz, no) = (d.nz(), d.nout());
-            for j in 0..self.phases[pi].points.len() {
-                if self.phases[pi].points[j].u.is_none() {
-                    continue;
-                }
-                let t = self.point_z(pi, j, x, &mut z);
-                let model = &self.problem.phases[pi].model;
-                let out = &mut self.out[pi][j * no..(j + 1) * no];
-                let r = if with_jac {
-                    let jac = &mut self.jac[pi][j * no * nz..(j + 1) * no * nz];
-                    let r = model.jacobian(&z[..nz], out, jac);
-                    // An input believed inert with a non-zero column: seed it from now on.
-                    self.active[pi].widen_from_jacobian(d, jac);
-                    r
-                } else {
-                    model.values(&z[..nz], out)
-                };
-                r.map_err(|source| TranscriptionError::Model {
-                    phase: self.problem.phases[pi].name.clone(),
-                    t,
-                    source,
-                })?;
-            }
-            self.evaluations[usize::from(with_jac)] += self.phases[pi].points.len();
-        }
-        Ok(())
-    }
-
+impl<'p> Transcription<'p> {
     fn end_vector(&self, plan: &BoundaryPlan, x: &[f64], e: &mut [f64]) {
         for (k, &v) in plan.vars.iter().enumerate() {
             e[k] = x[v];
@@ -945,14 +1013,15 @@ impl<'p> Transcription<'p> {
     pub fn describe_row(&self, r: usize) -> String {
         for (pi, ph) in self.phases.iter().enumerate() {
             let name = &self.problem.phases[pi].name;
-            let nd = ph.rows.len() * ph.dims.nx;
+            let nc = ph.dcomps.len();
+            let nd = ph.rows.len() * nc;
             if r >= ph.defect_row0 && r < ph.defect_row0 + nd {
                 let k = r - ph.defect_row0;
                 let snames = self.problem.phases[pi].model.state_names();
                 return format!(
                     "phase `{name}`: defect of {} (row {})",
-                    snames[k % ph.dims.nx],
-                    k / ph.dims.nx
+                    snames[ph.dcomps[k % nc]],
+                    k / nc
                 );
             }
         }
@@ -991,7 +1060,7 @@ impl<'p> Transcription<'p> {
             let big_t = x[ph.tf] - x[ph.t0];
             let mut row = ph.defect_row0;
             for r in &ph.rows {
-                for comp in 0..d.nx {
+                for &comp in &ph.dcomps {
                     let mut v = 0.0;
                     for &(p, c) in &r.lin {
                         v += c * x[ph.points[p].x + comp];
@@ -1287,9 +1356,6 @@ impl Nlp for Transcription<'_> {
             .collect();
         let r = (|| {
             values.fill(0.0);
-            let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
-            let mut gphi = [0.0; crate::model::MAX_POINT_INPUTS];
-            let mut h = vec![0.0; crate::model::MAX_POINT_INPUTS * crate::model::MAX_POINT_INPUTS];
             // Aggregate defect multipliers per point and state: w_f[point][comp].
             let mut wf: Vec<Vec<f64>> = self
                 .phases
@@ -1302,66 +1368,89 @@ impl Nlp for Transcription<'_> {
                 wf[pi][dp.point * nx + dp.comp] += dp.coef * lam[dp.row];
             }
             for (pi, ph) in self.phases.iter().enumerate() {
+                use rayon::prelude::*;
                 let d = ph.dims;
                 let nz = d.nz();
+                let stride = hess_stride(d);
                 let big_t = x[ph.tf] - x[ph.t0];
                 let wl_phase = sigma * self.problem.phases[pi].lagrange_weight;
-                let model = &self.problem.phases[pi].model;
-                for (j, p) in ph.points.iter().enumerate() {
-                    if p.u.is_none() {
-                        continue;
-                    }
-                    let wfj = &wf[pi][j * d.nx..(j + 1) * d.nx];
-                    let wp: &[f64] = match p.path_row {
-                        Some(r0) => &lam[r0..r0 + d.np],
-                        None => &[],
-                    };
-                    let wl = if d.nl > 0 {
-                        wl_phase * p.spec.quad
-                    } else {
-                        0.0
-                    };
-                    if wfj.iter().all(|&v| v == 0.0) && wp.iter().all(|&v| v == 0.0) && wl == 0.0 {
-                        continue;
-                    }
-                    let t = {
-                        z[..d.nx].copy_from_slice(&x[p.x..p.x + d.nx]);
-                        if let Some(u) = p.u {
-                            z[d.nx..d.nx + d.nu].copy_from_slice(&x[u..u + d.nu]);
+                let model = &*self.problem.phases[pi].model;
+                let active = self.active[pi];
+                let wf_phase = &wf[pi];
+                // Per point, in parallel: [Hessian nz×nz, ∇φ_T nz, flag] (flag 1 = computed).
+                let buf = &mut self.hbuf[pi][..ph.points.len() * stride];
+                let results: Vec<Result<(), EvalError>> = buf
+                    .par_chunks_mut(stride)
+                    .enumerate()
+                    .with_min_len(PAR_MIN_POINTS)
+                    .map(|(j, slot)| {
+                        let p = &ph.points[j];
+                        slot[stride - 1] = 0.0;
+                        if p.u.is_none() {
+                            return Ok(());
                         }
-                        let t = x[ph.t0] + p.spec.tau * big_t;
-                        z[nz - 1] = t;
-                        t
-                    };
-                    let zeros = [0.0; 3 * crate::model::MAX_POINT_INPUTS];
-                    let wp_full: &[f64] = if wp.is_empty() {
-                        &zeros[..d.np.min(zeros.len())]
-                    } else {
-                        wp
-                    };
-                    let mut phi_t = 0.0;
-                    model
-                        .hessian_active(
-                            self.active[pi],
-                            &z[..nz],
-                            big_t,
-                            wfj,
-                            wl,
-                            wp_full,
-                            &mut phi_t,
-                            &mut gphi[..nz],
-                            &mut h[..nz * nz],
-                        )
-                        .map_err(|source| {
-                            EvalError(
-                                TranscriptionError::Model {
-                                    phase: self.problem.phases[pi].name.clone(),
-                                    t,
-                                    source,
-                                }
-                                .to_string(),
+                        let wfj = &wf_phase[j * d.nx..(j + 1) * d.nx];
+                        let wp: &[f64] = match p.path_row {
+                            Some(r0) => &lam[r0..r0 + d.np],
+                            None => &[],
+                        };
+                        let wl = if d.nl > 0 {
+                            wl_phase * p.spec.quad
+                        } else {
+                            0.0
+                        };
+                        if wfj.iter().all(|&v| v == 0.0)
+                            && wp.iter().all(|&v| v == 0.0)
+                            && wl == 0.0
+                        {
+                            return Ok(());
+                        }
+                        let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
+                        let t = point_inputs(ph, j, &x, &mut z);
+                        let zeros = [0.0; 3 * crate::model::MAX_POINT_INPUTS];
+                        let wp_full: &[f64] = if wp.is_empty() {
+                            &zeros[..d.np.min(zeros.len())]
+                        } else {
+                            wp
+                        };
+                        let (h, rest) = slot.split_at_mut(nz * nz);
+                        let mut phi_t = 0.0;
+                        model
+                            .hessian_active(
+                                active,
+                                &z[..nz],
+                                big_t,
+                                wfj,
+                                wl,
+                                wp_full,
+                                &mut phi_t,
+                                &mut rest[..nz],
+                                h,
                             )
-                        })?;
+                            .map_err(|source| {
+                                EvalError(
+                                    TranscriptionError::Model {
+                                        phase: self.problem.phases[pi].name.clone(),
+                                        t,
+                                        source,
+                                    }
+                                    .to_string(),
+                                )
+                            })?;
+                        rest[nz] = 1.0;
+                        Ok(())
+                    })
+                    .collect();
+                if let Some(Err(e)) = results.into_iter().find(Result::is_err) {
+                    return Err(e);
+                }
+                // Accumulate the blocks (in point order: the sums do not depend on threads).
+                for (j, p) in ph.points.iter().enumerate() {
+                    let slot = &self.hbuf[pi][j * stride..(j + 1) * stride];
+                    if slot[stride - 1] != 1.0 {
+                        continue;
+                    }
+                    let (h, gphi) = slot.split_at(nz * nz);
                     // Local variables: a ∈ [0, nz−1) = (x, u), then t₀ = nz−1, t_f = nz.
                     let na = nz - 1;
                     let nl = nz + 1;

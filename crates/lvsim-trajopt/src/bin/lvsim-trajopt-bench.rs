@@ -3,12 +3,13 @@
 //! load + transcription + derivative structures + solve) and solve-only time (in IPOPT,
 //! including the derivative evaluations it calls). Best of `--repeat` runs.
 //!
-//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] N [N …]`
+//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--ipopt NAME=VALUE …] N [N …]`
 
 use std::path::Path;
 use std::time::Instant;
 
 use lvsim_trajopt::collocation::Method;
+use lvsim_trajopt::ipopt::OptionValue;
 use lvsim_trajopt::ocp_file::load_problem;
 use lvsim_trajopt::solve::optimize;
 
@@ -23,6 +24,7 @@ fn main() {
     let mut method = None;
     let mut repeat = 3usize;
     let mut ns = Vec::new();
+    let mut extra = Vec::new();
     let mut i = 1;
     while i < args.len() {
         match args[i].as_str() {
@@ -38,6 +40,22 @@ fn main() {
                         std::process::exit(2);
                     }
                 };
+            }
+            "--ipopt" => {
+                // An IPOPT option for experiments: `name=value` (integer, number or string).
+                i += 1;
+                let Some((k, v)) = args.get(i).and_then(|a| a.split_once('=')) else {
+                    eprintln!("--ipopt NAME=VALUE");
+                    std::process::exit(2);
+                };
+                let value = if let Ok(n) = v.parse::<i32>() {
+                    OptionValue::Int(n)
+                } else if let Ok(x) = v.parse::<f64>() {
+                    OptionValue::Num(x)
+                } else {
+                    OptionValue::Str(v.to_string())
+                };
+                extra.push((k.to_string(), value));
             }
             "--repeat" => {
                 i += 1;
@@ -70,6 +88,7 @@ fn main() {
                 opts.method = m;
             }
             opts.refine_tolerance = None;
+            opts.ipopt.extra.extend(extra.iter().cloned());
             let r = match optimize(&case.problem, &opts, None) {
                 Ok(r) => r,
                 Err(e) => {

@@ -97,7 +97,37 @@ pub fn t_bn_from_flight_angles<S: Scalar>(
     alpha: S,
     beta: S,
 ) -> Rotation<Ned, Body, S> {
-    t_b_kbar(alpha, beta) * t_kbar_k(mu) * t_kn(chi, gamma)
+    // T_BN = T_y(α)·T_z(−β)·T_x(μ)·T_KN(χ, γ). Each elementary rotation is applied to the
+    // rows it mixes (a plane rotation: 4 products and 2 sums per column) instead of a full
+    // 3×3 product (27 and 18): the same matrix up to round-off, at a third of the cost on
+    // the second-order duals of the optimizer's Hessian (where each product is ~100 flops).
+    let k = t_kn(chi, gamma);
+    let km = k.matrix();
+    let mut m = [
+        [km[(0, 0)], km[(0, 1)], km[(0, 2)]],
+        [km[(1, 0)], km[(1, 1)], km[(1, 2)]],
+        [km[(2, 0)], km[(2, 1)], km[(2, 2)]],
+    ];
+    let (sm, cm) = mu.sin_cos();
+    let (sb, cb) = beta.sin_cos();
+    let (sa, ca) = alpha.sin_cos();
+    for c in 0..3 {
+        // T_x(μ) = [[1,0,0],[0,c,s],[0,−s,c]]: rows 1, 2.
+        let (r1, r2) = (m[1][c], m[2][c]);
+        m[1][c] = r1 * cm + r2 * sm;
+        m[2][c] = r2 * cm - r1 * sm;
+        // T_z(−β) = [[c,−s,0],[s,c,0],[0,0,1]]: rows 0, 1.
+        let (r0, r1) = (m[0][c], m[1][c]);
+        m[0][c] = r0 * cb - r1 * sb;
+        m[1][c] = r0 * sb + r1 * cb;
+        // T_y(α) = [[c,0,−s],[0,1,0],[s,0,c]]: rows 0, 2.
+        let (r0, r2) = (m[0][c], m[2][c]);
+        m[0][c] = r0 * ca - r2 * sa;
+        m[2][c] = r0 * sa + r2 * ca;
+    }
+    Rotation::from_matrix_unchecked(nalgebra::Matrix3::new(
+        m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
+    ))
 }
 
 /// T_BS: stability → body for the effective angle of attack `alpha` (rad): `T_y(α)` (eq. 11).
@@ -118,7 +148,20 @@ pub fn t_sw<S: Scalar>(beta: S) -> Rotation<Wind, Stability, S> {
 /// T_BK̄ (eq. 8b); aerodynamic coefficients given as (C_D, C_Y, C_L) act along −x_W, y_W, −z_W.
 #[inline]
 pub fn t_bw<S: Scalar>(alpha: S, beta: S) -> Rotation<Wind, Body, S> {
-    t_bs(alpha) * t_sw(beta)
+    // T_y(α)·T_z(−β) written out (as T_BK̄, eq. 8b; the product's zero terms dropped).
+    let (sa, ca) = alpha.sin_cos();
+    let (sb, cb) = beta.sin_cos();
+    Rotation::from_matrix_unchecked(nalgebra::Matrix3::new(
+        ca * cb,
+        -ca * sb,
+        -sa,
+        sb,
+        cb,
+        S::c(0.0),
+        sa * cb,
+        -sa * sb,
+        ca,
+    ))
 }
 
 #[cfg(test)]
@@ -128,6 +171,27 @@ mod tests {
 
     /// Round-off bound for products of a few 3×3 f64 matrices.
     const ROUNDOFF: f64 = 1e-14;
+
+    #[test]
+    fn t_bn_and_t_bw_equal_the_products_of_their_factors() {
+        for (i, &(chi, gamma, mu, alpha, beta)) in [
+            (0.7, -0.3, 0.2, 0.1, -0.05),
+            (-2.9, 1.4, -1.2, 0.9, 0.6),
+            (3.1, -1.5, 3.0, -1.4, -1.3),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let fast = t_bn_from_flight_angles(chi, gamma, mu, alpha, beta);
+            let product = t_b_kbar(alpha, beta) * t_kbar_k(mu) * t_kn(chi, gamma);
+            let e = (fast.matrix() - product.matrix()).abs().max();
+            assert!(e < ROUNDOFF, "case {i}: |ΔT_BN| = {e:e}");
+            let bw = t_bw(alpha, beta);
+            let product = t_bs(alpha) * t_sw(beta);
+            let e = (bw.matrix() - product.matrix()).abs().max();
+            assert!(e < ROUNDOFF, "case {i}: |ΔT_BW| = {e:e}");
+        }
+    }
 
     #[test]
     fn t_kn_matches_eq7_elementwise() {
