@@ -1,5 +1,6 @@
 //! Defect rows of states with an identically zero rate that the bounds fix everywhere (the
 //! propellant of a phase without a burning tank) are omitted; all others are kept.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test helpers
 
 use std::path::Path;
 

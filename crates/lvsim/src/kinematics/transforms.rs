@@ -103,30 +103,28 @@ pub fn t_bn_from_flight_angles<S: Scalar>(
     // the second-order duals of the optimizer's Hessian (where each product is ~100 flops).
     let k = t_kn(chi, gamma);
     let km = k.matrix();
-    let mut m = [
-        [km[(0, 0)], km[(0, 1)], km[(0, 2)]],
-        [km[(1, 0)], km[(1, 1)], km[(1, 2)]],
-        [km[(2, 0)], km[(2, 1)], km[(2, 2)]],
-    ];
+    // Columns of T_KN (each column is rotated independently).
+    let mut cols = [0, 1, 2].map(|c| [km[(0, c)], km[(1, c)], km[(2, c)]]);
     let (sm, cm) = mu.sin_cos();
     let (sb, cb) = beta.sin_cos();
     let (sa, ca) = alpha.sin_cos();
-    for c in 0..3 {
+    for col in &mut cols {
         // T_x(μ) = [[1,0,0],[0,c,s],[0,−s,c]]: rows 1, 2.
-        let (r1, r2) = (m[1][c], m[2][c]);
-        m[1][c] = r1 * cm + r2 * sm;
-        m[2][c] = r2 * cm - r1 * sm;
+        let (r1, r2) = (col[1], col[2]);
+        col[1] = r1 * cm + r2 * sm;
+        col[2] = r2 * cm - r1 * sm;
         // T_z(−β) = [[c,−s,0],[s,c,0],[0,0,1]]: rows 0, 1.
-        let (r0, r1) = (m[0][c], m[1][c]);
-        m[0][c] = r0 * cb - r1 * sb;
-        m[1][c] = r0 * sb + r1 * cb;
+        let (r0, r1) = (col[0], col[1]);
+        col[0] = r0 * cb - r1 * sb;
+        col[1] = r0 * sb + r1 * cb;
         // T_y(α) = [[c,0,−s],[0,1,0],[s,0,c]]: rows 0, 2.
-        let (r0, r2) = (m[0][c], m[2][c]);
-        m[0][c] = r0 * ca - r2 * sa;
-        m[2][c] = r0 * sa + r2 * ca;
+        let (r0, r2) = (col[0], col[2]);
+        col[0] = r0 * ca - r2 * sa;
+        col[2] = r0 * sa + r2 * ca;
     }
+    let [c0, c1, c2] = cols;
     Rotation::from_matrix_unchecked(nalgebra::Matrix3::new(
-        m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
+        c0[0], c1[0], c2[0], c0[1], c1[1], c2[1], c0[2], c1[2], c2[2],
     ))
 }
 
