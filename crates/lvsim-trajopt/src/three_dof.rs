@@ -554,9 +554,20 @@ impl PhaseModel for ThreeDofPhase {
         integrand: &mut [S],
     ) -> Result<(), ModelError> {
         let xm = model_state(&self.model, self.form, x);
-        // The evaluation's outputs are needed only by path constraints and integrands.
-        let outputs = !self.path.is_empty() || self.integrand.is_some();
-        let (dx, ev) = self.evaluate_model_state(t, &xm, u, outputs)?;
+        // The evaluation is needed only by path constraints and integrands.
+        let needs_evaluation = !self.path.is_empty() || self.integrand.is_some();
+        let (dx, ev) = if needs_evaluation {
+            let (dx, ev) = self.evaluate_model_state(t, &xm, u, true)?;
+            (dx, Some(ev))
+        } else {
+            let xs = SVector::<S, 7>::from_fn(|i, _| xm[i]);
+            let c = self.controls(t, u);
+            let dx = self
+                .model
+                .rates(t, &xs, &c)
+                .map_err(|e| ModelError::Model(e.to_string()))?;
+            (dx, None)
+        };
         match self.form {
             StateForm::Ecef => f.copy_from_slice(dx.as_slice()),
             StateForm::FlightPath => {
@@ -583,10 +594,10 @@ impl PhaseModel for ThreeDofPhase {
             }
         }
         for (p, q) in path.iter_mut().zip(&self.path) {
-            *p = quantity(&self.model, *q, t, &xm, Some(&ev))?;
+            *p = quantity(&self.model, *q, t, &xm, ev.as_ref())?;
         }
         if let (Some(q), Some(l)) = (self.integrand, integrand.first_mut()) {
-            *l = quantity(&self.model, q, t, &xm, Some(&ev))?;
+            *l = quantity(&self.model, q, t, &xm, ev.as_ref())?;
         }
         Ok(())
     }

@@ -656,6 +656,20 @@ impl ThreeDof {
         self.evaluate_impl::<S, false>(t, x, controls)
     }
 
+    /// The state derivative alone (bitwise that of [`ThreeDof::evaluate`]), for callers that
+    /// need no evaluation: the optimizer's derivative passes, where the evaluation's many
+    /// dual-number fields would only be built and copied.
+    #[inline]
+    pub fn rates<S: Scalar>(
+        &self,
+        t: S,
+        x: &SVector<S, 7>,
+        controls: &Controls<S>,
+    ) -> Result<SVector<S, 7>, DynamicsError> {
+        self.evaluate_impl::<S, false>(t, x, controls)
+            .map(|(dx, _)| dx)
+    }
+
     #[inline]
     fn evaluate_impl<S: Scalar, const OUT: bool>(
         &self,
