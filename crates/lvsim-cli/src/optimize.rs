@@ -238,10 +238,18 @@ fn point_values(m: &ThreeDofPhase, t: f64, x: &[f64], u: &[f64]) -> ([f64; 14], 
         v[9] = ev.qbar;
         v[10] = ev.aero_angles.alpha.to_degrees();
         v[11] = ev.aero_angles.beta.to_degrees();
+        // An imposed attitude (Euler angles or thrust axis): the bank follows from T_BN.
         let euler = m.fixed.euler.is_some()
-            || m.controls
-                .iter()
-                .any(|c| matches!(c, ControlVar::Pitch | ControlVar::Yaw | ControlVar::Roll));
+            || m.fixed.thrust_axis_i.is_some()
+            || m.controls.iter().any(|c| {
+                matches!(
+                    c,
+                    ControlVar::Pitch
+                        | ControlVar::Yaw
+                        | ControlVar::Roll
+                        | ControlVar::ThrustAxis(_)
+                )
+            });
         let bank = match commanded(ControlVar::Bank) {
             Some(mu) => mu,
             None if euler => bank_angle(
@@ -255,7 +263,7 @@ fn point_values(m: &ThreeDofPhase, t: f64, x: &[f64], u: &[f64]) -> ([f64; 14], 
         };
         v[12] = bank.to_degrees();
         for (p, q) in path.iter_mut().zip(&m.path) {
-            *p = quantity(&m.model, *q, t, &xm, Some(&ev)).unwrap_or(f64::NAN);
+            *p = m.path_value(*q, t, &xm, u, Some(&ev)).unwrap_or(f64::NAN);
         }
     } else {
         v[6] = geo(Quantity::Mass);

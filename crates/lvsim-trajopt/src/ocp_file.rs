@@ -51,7 +51,13 @@
 //! inertial_speed_m_s, semi_major_axis_m, eccentricity, inclination_deg, raan_deg,
 //! arg_periapsis_deg, specific_energy_J_kg, angular_momentum_m2_s; path only: mach, qbar_Pa,
 //! aero_load_factor_g, load_factor_g, heat_flux_W_m2 (Sutton–Graves, needs
-//! `nose_radius_m` in `[phase]`). `initial` fixes the whole state when it gives
+//! `nose_radius_m` in `[phase]`), thrust_axis_norm (the length of the thrust-axis controls).
+//!
+//! Controls: alpha_deg, beta_deg, bank_deg (aerodynamic angles), pitch_deg, yaw_deg, roll_deg
+//! (3-2-1 attitude relative to NED), or thrust_axis_x_eci, thrust_axis_y_eci,
+//! thrust_axis_z_eci (the body x axis in ECI, normalized by the model: singularity-free at a
+//! vertical lift-off, Benson's formulation; give all three and the path constraint
+//! `thrust_axis_norm = [1.0, 1.0]`), and throttle, gimbal_pitch_deg, gimbal_yaw_deg. `initial` fixes the whole state when it gives
 //! latitude, longitude, altitude and a velocity (`velocity_ned_m_s = [n, e, d]`, or speed,
 //! flight-path angle and heading) as numbers; other entries become boundary conditions.
 //! Phases after the first continue from the previous one (position, velocity, time; the
@@ -375,7 +381,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 None => c.push(
                     format!("{ck}.name"),
                     format!(
-                        "unknown control {:?} (alpha_deg, beta_deg, bank_deg, throttle, pitch_deg, yaw_deg, roll_deg, gimbal_pitch_deg, gimbal_yaw_deg; _rad variants)",
+                        "unknown control {:?} (alpha_deg, beta_deg, bank_deg, throttle, pitch_deg, yaw_deg, roll_deg, gimbal_pitch_deg, gimbal_yaw_deg; _rad variants; thrust_axis_x_eci, thrust_axis_y_eci, thrust_axis_z_eci)",
                         cs.name
                     ),
                 ),
@@ -411,6 +417,26 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             .any(|v| matches!(v, ControlVar::Alpha | ControlVar::Beta | ControlVar::Bank));
         if euler && aero {
             c.push(format!("{key}.controls"), "optimize either aerodynamic angles (alpha, beta, bank) or an attitude (pitch, yaw, roll), not both");
+        }
+        // The thrust axis: all three components (optimized or fixed), and no other attitude.
+        let axis: Vec<bool> = (0..3)
+            .map(|i| {
+                controls.contains(&ControlVar::ThrustAxis(i))
+                    || p.fixed_controls.keys().any(|n| {
+                        ControlVar::parse(n).is_some_and(|(v, _)| v == ControlVar::ThrustAxis(i))
+                    })
+            })
+            .collect();
+        if axis.iter().any(|&a| a) {
+            if !axis.iter().all(|&a| a) {
+                c.push(format!("{key}.controls"), "the thrust axis needs all three of thrust_axis_x_eci, thrust_axis_y_eci, thrust_axis_z_eci (optimized or fixed)");
+            }
+            if euler || aero {
+                c.push(
+                    format!("{key}.controls"),
+                    "optimize either the thrust axis or attitude angles, not both",
+                );
+            }
         }
         // Quantities.
         let quantity = |c: &mut Collector, k: &str, name: &str| -> Option<(Quantity, f64)> {
@@ -607,7 +633,9 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                         if !(bd.lo <= bd.hi) {
                             c.push(&k, "need lower ≤ upper");
                         }
-                        if q.needs_evaluation() && q != Quantity::Mass {
+                        if (q.needs_evaluation() && q != Quantity::Mass)
+                            || q == Quantity::ThrustAxisNorm
+                        {
                             c.push(&k, format!("{name} is a path quantity"));
                             continue;
                         }
@@ -633,7 +661,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 if !(bd.lo <= bd.hi) {
                     c.push(&k, "need lower ≤ upper");
                 }
-                if q.needs_evaluation() && q != Quantity::Mass {
+                if (q.needs_evaluation() && q != Quantity::Mass) || q == Quantity::ThrustAxisNorm {
                     c.push(&k, format!("{name} is a path quantity"));
                     continue;
                 }
@@ -939,7 +967,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             );
             continue;
         };
-        if q.needs_evaluation() && q != Quantity::Mass {
+        if (q.needs_evaluation() && q != Quantity::Mass) || q == Quantity::ThrustAxisNorm {
             c.push(
                 format!("{key}.quantity"),
                 format!("{} is a path quantity", o.quantity),

@@ -47,6 +47,10 @@ pub enum ControlVar {
     GimbalPitch,
     /// Gimbal yaw angle (rad).
     GimbalYaw,
+    /// Component `i` (0, 1, 2 = x, y, z) of the commanded thrust axis in ECI
+    /// ([`Controls::thrust_axis_i`], normalized by the model; all three must be given, with
+    /// the path constraint `thrust_axis_norm = 1` to remove the free length).
+    ThrustAxis(usize),
 }
 
 impl ControlVar {
@@ -69,6 +73,9 @@ impl ControlVar {
             "roll_rad" => (Self::Roll, false),
             "gimbal_pitch_deg" => (Self::GimbalPitch, true),
             "gimbal_yaw_deg" => (Self::GimbalYaw, true),
+            "thrust_axis_x_eci" => (Self::ThrustAxis(0), false),
+            "thrust_axis_y_eci" => (Self::ThrustAxis(1), false),
+            "thrust_axis_z_eci" => (Self::ThrustAxis(2), false),
             _ => return None,
         })
     }
@@ -84,6 +91,9 @@ impl ControlVar {
             Self::Roll => "roll_rad",
             Self::GimbalPitch => "gimbal_pitch_rad",
             Self::GimbalYaw => "gimbal_yaw_rad",
+            Self::ThrustAxis(0) => "thrust_axis_x_eci",
+            Self::ThrustAxis(1) => "thrust_axis_y_eci",
+            Self::ThrustAxis(_) => "thrust_axis_z_eci",
         }
     }
     /// Writes `value` into the controls (or into `[roll, pitch, yaw]` for attitude angles).
@@ -98,6 +108,15 @@ impl ControlVar {
             Self::Yaw => euler[2] = value,
             Self::GimbalPitch => c.gimbal[0] = value,
             Self::GimbalYaw => c.gimbal[1] = value,
+            Self::ThrustAxis(i) => {
+                let z = S::c(0.0);
+                let a = c.thrust_axis_i.unwrap_or_else(|| Vec3::new(z, z, z));
+                let mut v = [a.x(), a.y(), a.z()];
+                if let Some(vi) = v.get_mut(*i) {
+                    *vi = value;
+                }
+                c.thrust_axis_i = Some(Vec3::new(v[0], v[1], v[2]));
+            }
         }
     }
     fn is_euler(&self) -> bool {
@@ -157,6 +176,9 @@ pub enum Quantity {
     SpecificEnergy,
     /// Magnitude of the specific angular momentum |r × v| (m²/s).
     AngularMomentum,
+    /// Length of the commanded thrust axis ([`ControlVar::ThrustAxis`]; path only: the
+    /// constraint `= 1` removes the length the model's normalization leaves free).
+    ThrustAxisNorm,
 }
 
 impl Quantity {
@@ -188,6 +210,7 @@ impl Quantity {
             "arg_periapsis_deg" => (Self::ArgumentOfPeriapsis, d),
             "specific_energy_J_kg" => (Self::SpecificEnergy, 1.0),
             "angular_momentum_m2_s" => (Self::AngularMomentum, 1.0),
+            "thrust_axis_norm" => (Self::ThrustAxisNorm, 1.0),
             _ => return None,
         })
     }
@@ -228,6 +251,7 @@ impl Quantity {
             Self::ArgumentOfPeriapsis => "arg_periapsis_rad",
             Self::SpecificEnergy => "specific_energy_J_kg",
             Self::AngularMomentum => "angular_momentum_m2_s",
+            Self::ThrustAxisNorm => "thrust_axis_norm",
         }
         .to_string()
     }
@@ -336,6 +360,7 @@ impl ThreeDofPhase {
             throttle: S::c(f.throttle),
             gimbal: [S::c(f.gimbal[0]), S::c(f.gimbal[1])],
             burn_time_s: t - self.ignition_time_s,
+            thrust_axis_i: f.thrust_axis_i.map(|a| a.lift::<S>()),
             ..Controls::zero()
         };
         let euler = self.controls.iter().any(ControlVar::is_euler) || f.euler.is_some();
@@ -355,6 +380,27 @@ impl ThreeDofPhase {
             });
         }
         c
+    }
+
+    /// A path quantity at `(t, xm, u)` (`xm` the simulator's state): [`quantity`], plus the
+    /// quantities of the controls themselves ([`Quantity::ThrustAxisNorm`]).
+    pub fn path_value<S: Scalar>(
+        &self,
+        q: Quantity,
+        t: S,
+        xm: &[S],
+        u: &[S],
+        ev: Option<&Evaluation<S>>,
+    ) -> Result<S, ModelError> {
+        match q {
+            Quantity::ThrustAxisNorm => match self.controls(t, u).thrust_axis_i {
+                Some(a) => Ok(a.norm()),
+                None => Err(ModelError::Model(
+                    "thrust_axis_norm needs the thrust_axis_*_eci controls".into(),
+                )),
+            },
+            _ => quantity(&self.model, q, t, xm, ev),
+        }
     }
 
     /// Evaluates the model: rates and the evaluation behind them.
@@ -473,6 +519,11 @@ pub fn quantity<S: Scalar>(
         Quantity::AngularMomentum => {
             let (r, v) = orbital(x);
             r.cross(&v).norm()
+        }
+        Quantity::ThrustAxisNorm => {
+            return Err(ModelError::Model(
+                "thrust_axis_norm is a control quantity: a path constraint only".into(),
+            ));
         }
         Quantity::SemiMajorAxis => {
             let (r, v) = orbital(x);
@@ -594,7 +645,7 @@ impl PhaseModel for ThreeDofPhase {
             }
         }
         for (p, q) in path.iter_mut().zip(&self.path) {
-            *p = quantity(&self.model, *q, t, &xm, ev.as_ref())?;
+            *p = self.path_value(*q, t, &xm, u, ev.as_ref())?;
         }
         if let (Some(q), Some(l)) = (self.integrand, integrand.first_mut()) {
             *l = quantity(&self.model, q, t, &xm, ev.as_ref())?;

@@ -116,3 +116,28 @@ fn an_infeasible_problem_reports_status_and_violated_constraints() {
             .any(|v| v.what.contains("phase `entry`"))
     );
 }
+
+#[test]
+fn incomplete_or_mixed_thrust_axis_controls_are_named() {
+    let t = shuttle_text().replace(
+        "{ name = \"bank_deg\"",
+        "{ name = \"thrust_axis_x_eci\", bounds = [-1.1, 1.1], guess = 1.0 },\n  { name = \"bank_deg\"",
+    );
+    let t = t.replace(
+        "final = { altitude_m",
+        "final = { thrust_axis_norm = 1.0, altitude_m",
+    );
+    let e = load_err("thrust_axis.toml", &t);
+    assert!(
+        e.contains("phase[0].controls") && e.contains("needs all three"),
+        "{e}"
+    );
+    assert!(
+        e.contains("either the thrust axis or attitude angles"),
+        "{e}"
+    );
+    assert!(
+        e.contains("final.thrust_axis_norm") && e.contains("path quantity"),
+        "{e}"
+    );
+}

@@ -171,6 +171,32 @@ fn val_delta_iii_final_mass() {
     }
 }
 
+/// HS 20/phase with the thrust-axis controls against CasADi's HS 20/phase with the same
+/// control formulation (unit vector + norm constraint): measured Δ 9.7e-4 kg. The converged
+/// models agree to 3e-5 kg (LGR vs CasADi Richardson), the HS-20 solutions to ~1e-3; the
+/// spurious local solution the pitch/yaw angles reach with HS (7168 kg) is 360 kg away.
+const DELTA_HS20_TOL_KG: f64 = 2e-3;
+
+#[test]
+fn val_delta_iii_thrust_axis_hermite_simpson() {
+    let case = load("delta-iii-ascent-thrust-axis.toml");
+    let mut opts = case.options.clone();
+    opts.method = lvsim_trajopt::collocation::Method::HermiteSimpson;
+    opts.intervals = vec![20];
+    opts.refine_tolerance = None;
+    let r = optimize(&case.problem, &opts, None).expect("optimize");
+    assert!(r.status.is_success(), "{:?}", r.status);
+    let m = -r.objective;
+    let reference = casadi("delta3_ref.json");
+    let hs20 = reference["per_N"][0]["m_f_kg"].as_f64().expect("m_f");
+    assert_eq!(reference["per_N"][0]["N_per_phase"].as_u64(), Some(20));
+    eprintln!(
+        "Delta III thrust axis HS 20: m_f {m:.7} kg (CasADi HS 20 {hs20:.7}), {} iterations",
+        r.iterations()
+    );
+    assert!((m - hs20).abs() < DELTA_HS20_TOL_KG, "m_f {m}");
+}
+
 /// Central differences on the scaled NLP (entries up to ~1e3): the better of steps 1e-5 and
 /// 1e-6 is limited by truncation/round-off at ~1e-7 relative; a wrong term is O(1).
 const FD_TOL: f64 = 1e-5;

@@ -73,7 +73,7 @@ use crate::kinematics::attitude::EulerAngles;
 use crate::kinematics::position::geodetic_rates;
 use crate::kinematics::rates::omega_ni_ned;
 use crate::kinematics::transforms::t_bn_from_flight_angles;
-use crate::math::frames::{Body, Ecef, Ned};
+use crate::math::frames::{Body, Ecef, Eci, Ned};
 use crate::math::{Quat, Rotation, Scalar, Vec3};
 use crate::vehicle::aero::{AeroInput, AeroModelError, MAX_SURFACES};
 use crate::vehicle::file::Stage;
@@ -124,6 +124,12 @@ pub enum DynamicsError {
     /// An engine failed (a thrust or Isp table out of range).
     #[error("propulsion: {0}")]
     Propulsion(#[from] crate::vehicle::propulsion::PropulsionError),
+    /// The commanded thrust axis is zero, not finite, or parallel to the Earth's axis (where
+    /// [`t_bn_from_thrust_axis`] leaves the roll undefined).
+    #[error(
+        "commanded thrust axis (length {0}) is zero, not finite or parallel to the Earth's axis"
+    )]
+    ThrustAxis(f64),
 }
 
 /// Commands to a flying body at one instant. Unused fields are ignored by the model that does
@@ -151,6 +157,12 @@ pub struct Controls<S: Scalar = f64> {
     /// at vertical lift-off, where the flight path is undefined). 6-DOF: tracked by the
     /// attitude hold ([`ATTITUDE_HOLD_OMEGA_RAD_S`]) through an ideal body moment.
     pub euler: Option<EulerAngles<S>>,
+    /// Commanded direction of the body x axis (the thrust axis of a launcher), resolved in ECI
+    /// (any length: it is normalized). 3-DOF only, imposed instead of `euler` and (α, β, μ):
+    /// the singularity-free attitude control of ascent problems (Benson's Delta III uses the
+    /// inertial thrust direction). The roll about the axis is fixed by keeping the body y axis
+    /// perpendicular to the Earth's axis ([`t_bn_from_thrust_axis`]).
+    pub thrust_axis_i: Option<Vec3<Eci, S>>,
     /// How the 6-DOF attitude hold acts (ignored in 3-DOF and without `euler`).
     pub hold: AttitudeHold,
     /// RCS duty cycles in [0, 1] of the attached stages' thrusters, in stage then thruster
@@ -192,6 +204,7 @@ impl<S: Scalar> Controls<S> {
             deflection: [z; MAX_SURFACES],
             moment_b: Vec3::zeros(),
             euler: None,
+            thrust_axis_i: None,
             hold: AttitudeHold::IdealMoment,
             gust_n: Vec3::zeros(),
             rcs_duty: [z; MAX_RCS_THRUSTERS],
@@ -438,9 +451,13 @@ fn forces<S: Scalar, const OUT: bool>(
 > {
     let v_air_n = *v_n - s.wind_n;
     let t_bn = match attitude {
-        Attitude::Imposed => match &controls.euler {
-            Some(e) => e.to_rotation(),
-            None => {
+        Attitude::Imposed => match (&controls.thrust_axis_i, &controls.euler) {
+            (Some(d_i), _) => {
+                let t_ni = s.t_ne * s.t_ei();
+                t_bn_from_thrust_axis(&(t_ni * *d_i), &s.t_ne)?
+            }
+            (None, Some(e)) => e.to_rotation(),
+            (None, None) => {
                 let fa = FlightPathAngles::from_v_ned(&v_air_n);
                 t_bn_from_flight_angles(
                     fa.chi,
@@ -474,7 +491,9 @@ fn forces<S: Scalar, const OUT: bool>(
     let (alpha, beta) = match attitude {
         // The commanded angles define the attitude; use them exactly (identical up to
         // round-off to those recomputed from v_air).
-        Attitude::Imposed if controls.euler.is_none() => (controls.alpha, controls.beta),
+        Attitude::Imposed if controls.euler.is_none() && controls.thrust_axis_i.is_none() => {
+            (controls.alpha, controls.beta)
+        }
         Attitude::Imposed => (aero_angles.alpha, aero_angles.beta),
         Attitude::State(_) => (aero_angles.alpha, aero_angles.beta),
     };
@@ -617,6 +636,44 @@ fn forces<S: Scalar, const OUT: bool>(
         moment_b,
     };
     Ok((eval, props, moment_b, m_jet))
+}
+
+/// Smallest sine of the angle between a commanded thrust axis and the Earth's axis: closer
+/// to parallel, the roll reference of [`t_bn_from_thrust_axis`] (and its derivatives, which
+/// grow as 1/sin) is ill-conditioned, so it is an error (0.06 mrad).
+pub const THRUST_AXIS_MIN_SIN: f64 = 1e-6;
+
+/// T_BN for a body x axis along `d_n` (resolved in N, any non-zero length), the body y axis
+/// along `ẑ_E × x_B` (perpendicular to the Earth's axis ẑ_E, here `T_NE`'s third column) and
+/// z completing the triad. Smooth except where the axis is parallel to the Earth's axis (an
+/// error, not a silent choice); the roll this fixes is irrelevant to a point mass without lift.
+pub fn t_bn_from_thrust_axis<S: Scalar>(
+    d_n: &Vec3<Ned, S>,
+    t_ne: &Rotation<Ecef, Ned, S>,
+) -> Result<Rotation<Ned, Body, S>, DynamicsError> {
+    let n = d_n.norm();
+    let k = *t_ne * Vec3::<Ecef, S>::new(S::c(0.0), S::c(0.0), S::c(1.0));
+    let y = k.cross(d_n);
+    let ny = y.norm();
+    // |ẑ_E × x̂_B| = sin of the angle between the axis and the Earth's axis.
+    let regular = n.value() > 0.0 && ny.value() > THRUST_AXIS_MIN_SIN * n.value(); // false for NaN
+    if !regular {
+        return Err(DynamicsError::ThrustAxis(n.value()));
+    }
+    let x = *d_n * n.recip();
+    let y = y * ny.recip();
+    let z = x.cross(&y);
+    Ok(Rotation::from_matrix_unchecked(nalgebra::Matrix3::new(
+        x.x(),
+        x.y(),
+        x.z(),
+        y.x(),
+        y.y(),
+        y.z(),
+        z.x(),
+        z.y(),
+        z.z(),
+    )))
 }
 
 #[derive(Copy, Clone)]
