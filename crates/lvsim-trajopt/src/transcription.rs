@@ -873,22 +873,23 @@ impl<'p> Transcription<'p> {
                 .map_err(|e| (t, e))
             };
             let out = &mut self.out[pi][..npts * no];
-            let results: Vec<Result<(), (f64, crate::model::ModelError)>> = if with_jac {
+            // The failing point of lowest index (no allocation: a parallel min-reduction).
+            let first_error = if with_jac {
                 let jac = &mut self.jac[pi][..npts * no * nz];
                 out.par_chunks_mut(no)
                     .zip(jac.par_chunks_mut(no * nz))
                     .enumerate()
                     .with_min_len(PAR_MIN_POINTS)
-                    .map(|(j, (o, jc))| one(j, o, Some(jc)))
-                    .collect()
+                    .filter_map(|(j, (o, jc))| one(j, o, Some(jc)).err().map(|e| (j, e)))
+                    .min_by_key(|(j, _)| *j)
             } else {
                 out.par_chunks_mut(no)
                     .enumerate()
                     .with_min_len(PAR_MIN_POINTS)
-                    .map(|(j, o)| one(j, o, None))
-                    .collect()
+                    .filter_map(|(j, o)| one(j, o, None).err().map(|e| (j, e)))
+                    .min_by_key(|(j, _)| *j)
             };
-            if let Some(Err((t, source))) = results.into_iter().find(Result::is_err) {
+            if let Some((_, (t, source))) = first_error {
                 return Err(TranscriptionError::Model {
                     phase: self.problem.phases[pi].name.clone(),
                     t,
@@ -1379,69 +1380,72 @@ impl Nlp for Transcription<'_> {
                 let wf_phase = &wf[pi];
                 // Per point, in parallel: [Hessian nz×nz, ∇φ_T nz, flag] (flag 1 = computed).
                 let buf = &mut self.hbuf[pi][..ph.points.len() * stride];
-                let results: Vec<Result<(), EvalError>> = buf
+                let first_error = buf
                     .par_chunks_mut(stride)
                     .enumerate()
                     .with_min_len(PAR_MIN_POINTS)
-                    .map(|(j, slot)| {
-                        let p = &ph.points[j];
-                        slot[stride - 1] = 0.0;
-                        if p.u.is_none() {
-                            return Ok(());
-                        }
-                        let wfj = &wf_phase[j * d.nx..(j + 1) * d.nx];
-                        let wp: &[f64] = match p.path_row {
-                            Some(r0) => &lam[r0..r0 + d.np],
-                            None => &[],
-                        };
-                        let wl = if d.nl > 0 {
-                            wl_phase * p.spec.quad
-                        } else {
-                            0.0
-                        };
-                        if wfj.iter().all(|&v| v == 0.0)
-                            && wp.iter().all(|&v| v == 0.0)
-                            && wl == 0.0
-                        {
-                            return Ok(());
-                        }
-                        let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
-                        let t = point_inputs(ph, j, &x, &mut z);
-                        let zeros = [0.0; 3 * crate::model::MAX_POINT_INPUTS];
-                        let wp_full: &[f64] = if wp.is_empty() {
-                            &zeros[..d.np.min(zeros.len())]
-                        } else {
-                            wp
-                        };
-                        let (h, rest) = slot.split_at_mut(nz * nz);
-                        let mut phi_t = 0.0;
-                        model
-                            .hessian_active(
-                                active,
-                                &z[..nz],
-                                big_t,
-                                wfj,
-                                wl,
-                                wp_full,
-                                &mut phi_t,
-                                &mut rest[..nz],
-                                h,
-                            )
-                            .map_err(|source| {
-                                EvalError(
-                                    TranscriptionError::Model {
-                                        phase: self.problem.phases[pi].name.clone(),
-                                        t,
-                                        source,
-                                    }
-                                    .to_string(),
+                    .filter_map(|(j, slot)| {
+                        let r: Result<(), EvalError> = (|| {
+                            let p = &ph.points[j];
+                            slot[stride - 1] = 0.0;
+                            if p.u.is_none() {
+                                return Ok(());
+                            }
+                            let wfj = &wf_phase[j * d.nx..(j + 1) * d.nx];
+                            let wp: &[f64] = match p.path_row {
+                                Some(r0) => &lam[r0..r0 + d.np],
+                                None => &[],
+                            };
+                            let wl = if d.nl > 0 {
+                                wl_phase * p.spec.quad
+                            } else {
+                                0.0
+                            };
+                            if wfj.iter().all(|&v| v == 0.0)
+                                && wp.iter().all(|&v| v == 0.0)
+                                && wl == 0.0
+                            {
+                                return Ok(());
+                            }
+                            let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
+                            let t = point_inputs(ph, j, &x, &mut z);
+                            let zeros = [0.0; 3 * crate::model::MAX_POINT_INPUTS];
+                            let wp_full: &[f64] = if wp.is_empty() {
+                                &zeros[..d.np.min(zeros.len())]
+                            } else {
+                                wp
+                            };
+                            let (h, rest) = slot.split_at_mut(nz * nz);
+                            let mut phi_t = 0.0;
+                            model
+                                .hessian_active(
+                                    active,
+                                    &z[..nz],
+                                    big_t,
+                                    wfj,
+                                    wl,
+                                    wp_full,
+                                    &mut phi_t,
+                                    &mut rest[..nz],
+                                    h,
                                 )
-                            })?;
-                        rest[nz] = 1.0;
-                        Ok(())
+                                .map_err(|source| {
+                                    EvalError(
+                                        TranscriptionError::Model {
+                                            phase: self.problem.phases[pi].name.clone(),
+                                            t,
+                                            source,
+                                        }
+                                        .to_string(),
+                                    )
+                                })?;
+                            rest[nz] = 1.0;
+                            Ok(())
+                        })();
+                        r.err().map(|e| (j, e))
                     })
-                    .collect();
-                if let Some(Err(e)) = results.into_iter().find(Result::is_err) {
+                    .min_by_key(|(j, _)| *j);
+                if let Some((_, e)) = first_error {
                     return Err(e);
                 }
                 // Accumulate the blocks (in point order: the sums do not depend on threads).

@@ -72,9 +72,15 @@ pub fn t_kbar_k<S: Scalar>(mu: S) -> Rotation<FlightPath, BankedFlightPath, S> {
 /// `T_BK̄ = T_y(α) · T_z(−β)`, written out as in eq. 8b.
 #[inline]
 pub fn t_b_kbar<S: Scalar>(alpha: S, beta: S) -> Rotation<BankedFlightPath, Body, S> {
+    Rotation::from_matrix_unchecked(ty_tz_neg(alpha, beta))
+}
+
+/// `T_y(α) · T_z(−β)` written out (eq. 8b): the matrix of both T_BK̄ and T_BW (eq. 11).
+#[inline]
+fn ty_tz_neg<S: Scalar>(alpha: S, beta: S) -> nalgebra::Matrix3<S> {
     let (sa, ca) = alpha.sin_cos();
     let (sb, cb) = beta.sin_cos();
-    Rotation::from_matrix_unchecked(nalgebra::Matrix3::new(
+    nalgebra::Matrix3::new(
         ca * cb,
         -ca * sb,
         -sa,
@@ -84,7 +90,7 @@ pub fn t_b_kbar<S: Scalar>(alpha: S, beta: S) -> Rotation<BankedFlightPath, Body
         sa * cb,
         -sa * sb,
         ca,
-    ))
+    )
 }
 
 /// T_BN for wind-free flight from flight-path and aerodynamic angles:
@@ -146,20 +152,8 @@ pub fn t_sw<S: Scalar>(beta: S) -> Rotation<Wind, Stability, S> {
 /// T_BK̄ (eq. 8b); aerodynamic coefficients given as (C_D, C_Y, C_L) act along −x_W, y_W, −z_W.
 #[inline]
 pub fn t_bw<S: Scalar>(alpha: S, beta: S) -> Rotation<Wind, Body, S> {
-    // T_y(α)·T_z(−β) written out (as T_BK̄, eq. 8b; the product's zero terms dropped).
-    let (sa, ca) = alpha.sin_cos();
-    let (sb, cb) = beta.sin_cos();
-    Rotation::from_matrix_unchecked(nalgebra::Matrix3::new(
-        ca * cb,
-        -ca * sb,
-        -sa,
-        sb,
-        cb,
-        S::c(0.0),
-        sa * cb,
-        -sa * sb,
-        ca,
-    ))
+    // T_BS(α)·T_SW(β) = T_y(α)·T_z(−β), written out (the product's zero terms dropped).
+    Rotation::from_matrix_unchecked(ty_tz_neg(alpha, beta))
 }
 
 #[cfg(test)]
