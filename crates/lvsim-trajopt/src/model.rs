@@ -279,6 +279,49 @@ fn jacobian_n<M: PhaseModel + ?Sized, const N: usize>(
     Ok(())
 }
 
+/// `slot[i]`: the seed slot of input `i` (consecutive over the active inputs of the first
+/// `nz`), `usize::MAX` for inert ones.
+fn seed_slots(active: InputMask, nz: usize) -> [usize; MAX_POINT_INPUTS] {
+    let mut slot = [usize::MAX; MAX_POINT_INPUTS];
+    let mut k = 0;
+    for (i, s) in slot.iter_mut().enumerate().take(nz) {
+        if active.contains(i) {
+            *s = k;
+            k += 1;
+        }
+    }
+    slot
+}
+
+/// `(φ_T, Φ)` from the outputs `o = [f; path; L]`: `φ_T = w_fᵀ f + w_l·L` and
+/// `Φ = T·φ_T + w_pᵀ path` (the Lagrangian contribution of one point, see
+/// [`PointFunctions::hessian`]); zero weights are skipped.
+fn weighted_outputs<S: Scalar>(
+    d: Dims,
+    o: &[S],
+    duration: f64,
+    w_f: &[f64],
+    w_l: f64,
+    w_p: &[f64],
+) -> (S, S) {
+    let mut pt = S::c(0.0);
+    for (oi, &w) in o[..d.nx].iter().zip(w_f) {
+        if w != 0.0 {
+            pt += *oi * w;
+        }
+    }
+    if d.nl == 1 && w_l != 0.0 {
+        pt += o[d.nx + d.np] * w_l;
+    }
+    let mut big = pt * duration;
+    for (oi, &w) in o[d.nx..d.nx + d.np].iter().zip(w_p) {
+        if w != 0.0 {
+            big += *oi * w;
+        }
+    }
+    (pt, big)
+}
+
 /// Second-order pass with the active inputs of `z` seeded in slots `0..k` of a width-`N`
 /// Dual2 vector (`k = active.count() ≤ N`); the result is scattered into the full `nz × nz`
 /// Hessian (zeros for inert inputs).
@@ -299,16 +342,12 @@ fn hessian_n<M: PhaseModel + ?Sized, const N: usize>(
     let nz = d.nz();
     let nout = d.nout();
     let zero = Dual2SVec64::<N>::from_re(0.0);
+    let slot = seed_slots(active, nz);
     let mut zs = [zero; MAX_POINT_INPUTS];
-    // slot[i]: the seed slot of input i (active inputs only).
-    let mut slot = [usize::MAX; MAX_POINT_INPUTS];
-    let mut k = 0;
-    for (i, (zd, &zi)) in zs.iter_mut().zip(z).take(nz).enumerate() {
+    for ((zd, &zi), &sl) in zs.iter_mut().zip(z).zip(&slot).take(nz) {
         *zd = Dual2SVec64::<N>::from_re(zi);
-        if active.contains(i) {
-            *zd = zd.derivative(k);
-            slot[i] = k;
-            k += 1;
+        if sl != usize::MAX {
+            *zd = zd.derivative(sl);
         }
     }
     let mut o = [zero; 3 * MAX_POINT_INPUTS];
@@ -316,21 +355,7 @@ fn hessian_n<M: PhaseModel + ?Sized, const N: usize>(
         return Err(ModelError::TooManyInputs(nout));
     }
     eval_split(m, d, &zs[..nz], &mut o[..nout])?;
-    let mut pt = zero;
-    for (oi, &w) in o[..d.nx].iter().zip(w_f) {
-        if w != 0.0 {
-            pt += *oi * w;
-        }
-    }
-    if d.nl == 1 && w_l != 0.0 {
-        pt += o[d.nx + d.np] * w_l;
-    }
-    let mut big = pt * duration;
-    for (oi, &w) in o[d.nx..d.nx + d.np].iter().zip(w_p) {
-        if w != 0.0 {
-            big += *oi * w;
-        }
-    }
+    let (pt, big) = weighted_outputs(d, &o[..nout], duration, w_f, w_l, w_p);
     *phi_t = pt.re;
     match &pt.v1.0 {
         Some(g) => {
@@ -378,14 +403,11 @@ fn hessian_sym_n<M: PhaseModel + ?Sized, const N: usize, const P: usize>(
     let nz = d.nz();
     let nout = d.nout();
     let zero = Dual2Sym::<N, P>::cst(0.0);
+    let slot = seed_slots(active, nz);
     let mut zs = [zero; MAX_POINT_INPUTS];
-    let mut slot = [usize::MAX; MAX_POINT_INPUTS];
-    let mut k = 0;
-    for (i, (zd, &zi)) in zs.iter_mut().zip(z).take(nz).enumerate() {
-        *zd = if active.contains(i) {
-            slot[i] = k;
-            k += 1;
-            Dual2Sym::variable(zi, k - 1)
+    for ((zd, &zi), &sl) in zs.iter_mut().zip(z).zip(&slot).take(nz) {
+        *zd = if sl != usize::MAX {
+            Dual2Sym::variable(zi, sl)
         } else {
             Dual2Sym::cst(zi)
         };
@@ -395,21 +417,7 @@ fn hessian_sym_n<M: PhaseModel + ?Sized, const N: usize, const P: usize>(
         return Err(ModelError::TooManyInputs(nout));
     }
     eval_split(m, d, &zs[..nz], &mut o[..nout])?;
-    let mut pt = zero;
-    for (oi, &w) in o[..d.nx].iter().zip(w_f) {
-        if w != 0.0 {
-            pt += *oi * w;
-        }
-    }
-    if d.nl == 1 && w_l != 0.0 {
-        pt += o[d.nx + d.np] * w_l;
-    }
-    let mut big = pt * duration;
-    for (oi, &w) in o[d.nx..d.nx + d.np].iter().zip(w_p) {
-        if w != 0.0 {
-            big += *oi * w;
-        }
-    }
+    let (pt, big) = weighted_outputs(d, &o[..nout], duration, w_f, w_l, w_p);
     *phi_t = pt.re;
     for (v, &s) in grad_phi_t.iter_mut().zip(&slot).take(nz) {
         *v = if s == usize::MAX { 0.0 } else { pt.g[s] };
