@@ -73,3 +73,38 @@ fn val_rates_path_bitwise_equal_three_dof() {
         }
     }
 }
+
+/// A body that reads no air data (the brick: no aerodynamics, no engines) skips the
+/// atmosphere in the derivative path but keeps its range check: above US76's 1000 km (case
+/// policy "error") both paths fail with the same atmosphere error, and the skip is not taken
+/// for the ball, which has aerodynamics.
+#[test]
+fn val_rates_path_without_air_keeps_the_atmosphere_range_check() {
+    let m = case("nesc/atmos_02_tumbling_brick.toml");
+    assert!(!m.phases[0].body.needs_air());
+    assert!(case("jsbsim-ball.toml").phases[0].body.needs_air());
+    let sys = SixDof {
+        env: m.env.clone(),
+        body: m.phases[0].body.clone(),
+    };
+    let mut x = m.initial.state_6dof();
+    // Scale the position to 1,200 km above the surface (equatorial start: radius ≈ a).
+    let r = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+    let k = (r + 1.2e6) / r;
+    for c in x.iter_mut().take(3) {
+        *c *= k;
+    }
+    let c = Controls::<f64>::zero();
+    let full = sys
+        .evaluate(0.0, &x, &c)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    let lean = sys
+        .evaluate_rates(0.0, &x, &c)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert_eq!(full, lean);
+    assert!(full.contains("us76"), "{full}");
+}

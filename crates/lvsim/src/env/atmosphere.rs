@@ -243,6 +243,19 @@ pub trait Atmosphere {
 
     /// Supported geometric altitude range `(min, max)`, m.
     fn altitude_range(&self) -> (f64, f64);
+
+    /// What the model does outside [`Atmosphere::altitude_range`].
+    fn policy(&self) -> OutOfRange;
+
+    /// The range check of [`Atmosphere::eval`] alone: the error `eval` would give for this
+    /// altitude (non-finite, or out of range under [`OutOfRange::Error`]), without computing
+    /// the state. For evaluations that need no air data but must fail where `eval` fails.
+    ///
+    /// # Errors
+    /// As [`Atmosphere::eval`] for the altitude.
+    fn check_altitude<S: Scalar>(&self, altitude: S) -> Result<(), AtmosphereError> {
+        apply_range(self.name(), altitude, self.altitude_range(), self.policy()).map(|_| ())
+    }
 }
 
 /// Sutherland's law μ = β T^{3/2}/(T + S) (US76 eq. 51), Pa·s. Valid for the continuum regime;
@@ -380,6 +393,16 @@ impl Atmosphere for AtmosphereModel {
             Self::Exponential(m) => m.altitude_range(),
             Self::Nrlmsise00(m) => m.altitude_range(),
             Self::Tabulated(m) => m.altitude_range(),
+        }
+    }
+
+    fn policy(&self) -> OutOfRange {
+        match self {
+            Self::Us76(m) => m.policy(),
+            Self::Isa(m) => m.policy(),
+            Self::Exponential(m) => m.policy(),
+            Self::Nrlmsise00(m) => m.policy(),
+            Self::Tabulated(m) => m.policy(),
         }
     }
 }

@@ -118,7 +118,7 @@ impl Environment {
         t_bn: Option<&Rotation<Ned, Body, S>>,
         gust_n: &Vec3<Ned, S>,
     ) -> Result<EnvironmentSample<S>, EnvironmentError> {
-        self.evaluate_impl::<S, true>(t_s, r_e, t_bn, gust_n)
+        self.evaluate_impl::<S, true>(t_s, r_e, t_bn, gust_n, true)
     }
 
     /// Whether any component needs the latitude and longitude angles (not only their sines
@@ -131,19 +131,23 @@ impl Environment {
 
     /// As [`Environment::evaluate`], for derivative evaluations: when no component needs
     /// them ([`Environment::needs_angles`]), the angles `geodetic.lat`, `geodetic.lon` (and
-    /// `fix.position.lat/lon`) are NaN instead of computed (two `atan2` fewer); everything
-    /// else is identical.
+    /// `fix.position.lat/lon`) are NaN instead of computed (two `atan2` fewer); without `air`
+    /// (a body with neither aerodynamics nor engines that can burn: nothing reads the air
+    /// data) the atmosphere state is NaN and only its range check is made
+    /// ([`Atmosphere::check_altitude`], so the evaluation fails where `evaluate` would);
+    /// everything else is identical.
     pub fn evaluate_for_rates<S: Scalar>(
         &self,
         t_s: S,
         r_e: &Vec3<Ecef, S>,
         t_bn: Option<&Rotation<Ned, Body, S>>,
         gust_n: &Vec3<Ned, S>,
+        air: bool,
     ) -> Result<EnvironmentSample<S>, EnvironmentError> {
         if self.needs_angles() {
-            self.evaluate_impl::<S, true>(t_s, r_e, t_bn, gust_n)
+            self.evaluate_impl::<S, true>(t_s, r_e, t_bn, gust_n, air)
         } else {
-            self.evaluate_impl::<S, false>(t_s, r_e, t_bn, gust_n)
+            self.evaluate_impl::<S, false>(t_s, r_e, t_bn, gust_n, air)
         }
     }
 
@@ -154,6 +158,7 @@ impl Environment {
         r_e: &Vec3<Ecef, S>,
         t_bn: Option<&Rotation<Ned, Body, S>>,
         gust_n: &Vec3<Ned, S>,
+        air: bool,
     ) -> Result<EnvironmentSample<S>, EnvironmentError> {
         let alpha_e = self.rotation.angle(t_s);
         let fix = if ANGLES {
@@ -172,16 +177,29 @@ impl Environment {
             gravitation_e + centrifugal_acceleration(r_e, self.planet.rotation_rate_rad_s);
         // Only NRLMSISE-00 varies with position and epoch; the epoch arithmetic (hifitime) is
         // skipped for the altitude-only models, which ignore the location.
-        let input = match &self.atmosphere {
-            AtmosphereModel::Nrlmsise00(_) => AtmosphereInput::at(
-                altitude,
-                geodetic.lat,
-                geodetic.lon,
-                self.start_epoch + crate::time::Duration::from_seconds(t_s.value()),
-            ),
-            _ => AtmosphereInput::altitude(altitude),
+        let atmosphere = if air {
+            let input = match &self.atmosphere {
+                AtmosphereModel::Nrlmsise00(_) => AtmosphereInput::at(
+                    altitude,
+                    geodetic.lat,
+                    geodetic.lon,
+                    self.start_epoch + crate::time::Duration::from_seconds(t_s.value()),
+                ),
+                _ => AtmosphereInput::altitude(altitude),
+            };
+            self.atmosphere.eval(&input)?
+        } else {
+            self.atmosphere.check_altitude(altitude)?;
+            let nan = S::c(f64::NAN);
+            AtmosphereState {
+                pressure: nan,
+                density: nan,
+                temperature: nan,
+                speed_of_sound: nan,
+                dynamic_viscosity: nan,
+                mean_molar_mass: nan,
+            }
         };
-        let atmosphere = self.atmosphere.eval(&input)?;
         let wind_n = self.wind.wind_ned(&WindInput::with_position(
             altitude,
             t_s,

@@ -359,6 +359,18 @@ fn frame_rates<S: Scalar>(
 }
 
 impl BodyConfig {
+    /// Whether the forces read the air data (atmosphere state): the aerodynamic stage has an
+    /// aerodynamic model, or a tank feeds engines (thrust depends on the ambient pressure).
+    /// When not, derivative evaluations skip the atmosphere model
+    /// ([`Environment::evaluate_for_rates`]).
+    pub fn needs_air(&self) -> bool {
+        self.burning.is_some()
+            || self
+                .aero_stage
+                .and_then(|k| self.stages.get(k))
+                .is_some_and(|st| st.aero.is_some())
+    }
+
     /// Mass properties at burning-tank propellant `m_prop` (kg).
     pub fn mass_properties<S: Scalar>(
         &self,
@@ -741,7 +753,7 @@ impl ThreeDof {
             self.env.evaluate(t, &r_e, None, &controls.gust_n)?
         } else {
             self.env
-                .evaluate_for_rates(t, &r_e, None, &controls.gust_n)?
+                .evaluate_for_rates(t, &r_e, None, &controls.gust_n, self.body.needs_air())?
         };
         let t_ne = s.t_ne;
         let (ev, _, _, _) = forces::<S, OUT>(
@@ -861,7 +873,7 @@ impl SixDof {
             self.env.evaluate(t, &r_e, None, &controls.gust_n)?
         } else {
             self.env
-                .evaluate_for_rates(t, &r_e, None, &controls.gust_n)?
+                .evaluate_for_rates(t, &r_e, None, &controls.gust_n, self.body.needs_air())?
         };
         let t_ne = s.t_ne;
         // Transport, Earth and NED-frame rates, once for the whole evaluation.
@@ -1061,9 +1073,9 @@ impl SixDof {
         let q = Quat::<Ned, Body>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
         let w_bi = Vec3::<Body>::new(x[10], x[11], x[12]);
         let t_bn = q.to_rotation();
-        let s = self
-            .env
-            .evaluate_for_rates(t, &r_e, None, &controls.gust_n)?;
+        let s =
+            self.env
+                .evaluate_for_rates(t, &r_e, None, &controls.gust_n, self.body.needs_air())?;
         let fr = frame_rates(&self.env, &s.fix, &v_n);
         let r = *target.to_rotation().matrix() * t_bn.matrix().transpose();
         let phi = Vec3::<Body>::new(

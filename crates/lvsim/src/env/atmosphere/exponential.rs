@@ -157,4 +157,8 @@ impl Atmosphere for ExponentialAtmosphere {
     fn altitude_range(&self) -> (f64, f64) {
         self.range
     }
+
+    fn policy(&self) -> OutOfRange {
+        self.policy
+    }
 }

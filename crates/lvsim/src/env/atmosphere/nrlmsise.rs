@@ -258,6 +258,10 @@ impl Atmosphere for Nrlmsise00 {
     fn altitude_range(&self) -> (f64, f64) {
         (MIN_M, MAX_M)
     }
+
+    fn policy(&self) -> OutOfRange {
+        self.policy
+    }
 }
 
 #[cfg(test)]

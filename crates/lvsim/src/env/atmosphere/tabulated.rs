@@ -349,4 +349,8 @@ impl Atmosphere for TabulatedAtmosphere {
         let last = self.altitude.last().copied().unwrap_or(f64::NAN);
         (first, last)
     }
+
+    fn policy(&self) -> OutOfRange {
+        self.policy
+    }
 }

@@ -259,6 +259,10 @@ impl Atmosphere for Us76 {
     fn altitude_range(&self) -> (f64, f64) {
         (US76_MIN_M, US76_MAX_M)
     }
+
+    fn policy(&self) -> OutOfRange {
+        self.policy
+    }
 }
 
 /// ISO 2533:1975 standard atmosphere, −2 km′ to 80 km′ geopotential altitude (input is
@@ -321,5 +325,9 @@ impl Atmosphere for Isa {
             geometric_height(ISA_MIN_GEOPOTENTIAL),
             geometric_height(ISA_MAX_GEOPOTENTIAL),
         )
+    }
+
+    fn policy(&self) -> OutOfRange {
+        self.policy
     }
 }
