@@ -37,7 +37,9 @@
 //! phase's start, with the transcription's own interpolants (`lvsim_trajopt::refine::sample`);
 //! each phase takes the grid points in `[t0, tf)` of the phase, and the last row is at the
 //! last phase's `tf`. Rows whose time would not increase (overlapping phases) are left out,
-//! so time is strictly increasing down the file.
+//! so time is strictly increasing down the file. It covers the first flying body only (the
+//! phases of `OcpCase::body` 0): a second body separated by `link_from` is in
+//! `trajectory.csv` but not in the reference.
 //!
 //! `iterations.csv`: `pass`, `iteration`, `objective` (in the NLP's own scaling: the problem's
 //! objective divided by its objective scale), `inf_pr`, `inf_du`, `mu`, `alpha_pr`,
@@ -323,13 +325,21 @@ fn reference_tables(
     let Some(t_start) = phases.first().map(|p| p.t0) else {
         return Ok(Vec::new());
     };
+    // The first body's phases only (see the module doc); the last of them ends the table.
     let n = phases.len();
+    let last_phase = (0..n)
+        .rev()
+        .find(|pi| case.body.get(*pi) == Some(&0))
+        .unwrap_or(0);
     let mut last = f64::NEG_INFINITY;
     let mut out = Vec::with_capacity(n);
     for (pi, tr) in phases.iter().enumerate() {
         let (Some(m), Some(ph)) = (case.models.get(pi), case.problem.phases.get(pi)) else {
             continue;
         };
+        if case.body.get(pi) != Some(&0) {
+            continue;
+        }
         let pf: &dyn PointFunctions = &*ph.model;
         let k0 = ((tr.t0 - t_start) / step_s).ceil().max(0.0) as u64;
         let mut times = Vec::new();
@@ -345,7 +355,7 @@ fn reference_tables(
             }
             k += 1;
         }
-        if pi + 1 == n && tr.tf > last {
+        if pi == last_phase && tr.tf > last {
             times.push(tr.tf);
             last = tr.tf;
         }

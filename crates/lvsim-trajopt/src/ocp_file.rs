@@ -38,6 +38,8 @@
 //! # integrand = "heat_flux_W_m2", lagrange_weight = 1.0
 //! # guess = { simulate = true }              # or tables: { time_s = [...], latitude_deg = [...], ... }
 //! # link_previous = true                     # phases after the first: continuity with the previous
+//! # link_from = "ascent"                     # or with the end of any earlier phase: a second body
+//! #                                          # separating there (e.g. a returning booster), see below
 //!
 //! [[objective]]
 //! phase = "entry"
@@ -45,6 +47,15 @@
 //! quantity = "latitude_deg"
 //! weight = -1.0                              # negative: maximize
 //! ```
+//!
+//! **Phases and bodies.** A phase after the first starts, by default, where the previous phase
+//! ends (position, velocity and time continuous; the propellant too if it burns the same tank,
+//! otherwise the new tank starts at its load or `initial.propellant_kg`: a staging mass jump).
+//! `link_previous = false` leaves it unlinked. `link_from = "<earlier phase>"` starts it at
+//! the end of that phase instead: a **second body** separating there, flying its own stages
+//! (e.g. the spent booster returning while the upper stage flies on to orbit, both in one
+//! problem); the phases after it continue that body ([`OcpCase::body`]). Phase names must be
+//! unique.
 //!
 //! Quantities (`initial`, `final`, `path`, `objective`): altitude_m, latitude_deg,
 //! longitude_deg, speed_m_s, flight_path_deg, heading_deg, mass_kg, propellant_kg, radius_m,
@@ -190,6 +201,7 @@ struct PhaseSpec {
     state_bounds: BTreeMap<String, [f64; 2]>,
     guess: Option<GuessSpec>,
     link_previous: Option<bool>,
+    link_from: Option<String>,
 }
 
 /// Guess tables are flattened (names checked by the loader, so no `deny_unknown_fields`).
@@ -221,6 +233,10 @@ pub struct OcpCase {
     pub models: Vec<ThreeDofPhase>,
     /// Per phase, per control: true if written in degrees.
     pub control_deg: Vec<Vec<bool>>,
+    /// Per phase, the flying body it belongs to: 0 for the first phase and the phases that
+    /// follow it in sequence; each phase with `link_from` starts a new body (1, 2, …), which
+    /// the phases after it continue until the next `link_from`.
+    pub body: Vec<usize>,
 }
 
 const GEO_KEYS: [&str; 6] = [
@@ -301,12 +317,59 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
     let mut models = Vec::new();
     let mut control_deg = Vec::new();
     let mut linkages = Vec::new();
-    // (burning tank, guess end state in the model's coordinates, guess tf)
-    let mut prev: Option<(String, Vec<f64>, f64)> = None;
-    let mut prev_form = StateForm::Ecef;
+    // Per phase loaded so far, by index: (name, burning tank, guess end state in the model's
+    // coordinates, guess tf, state coordinates); the end a later phase links to.
+    let mut ends: Vec<Option<(String, String, Vec<f64>, f64, StateForm)>> = Vec::new();
+    let mut body_of: Vec<usize> = Vec::new();
     let d2r = std::f64::consts::PI / 180.0;
     for (pi, p) in spec.phase.iter().enumerate() {
         let key = format!("phase[{pi}]");
+        // Which earlier phase's end this phase starts from: the previous one (default), the
+        // one `link_from` names (a second body separating there), or none.
+        let link_index = match (&p.link_from, p.link_previous) {
+            (Some(_), Some(false)) => {
+                c.push(
+                    format!("{key}.link_from"),
+                    "link_from with link_previous = false: give one of them",
+                );
+                None
+            }
+            (Some(name), _) => match spec.phase[..pi].iter().position(|q| q.name == *name) {
+                Some(j) => Some(j),
+                None => {
+                    c.push(
+                        format!("{key}.link_from"),
+                        format!(
+                            "{name:?} is not an earlier phase (earlier phases: {})",
+                            if pi == 0 {
+                                "none".to_string()
+                            } else {
+                                spec.phase[..pi]
+                                    .iter()
+                                    .map(|q| q.name.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            }
+                        ),
+                    );
+                    None
+                }
+            },
+            (None, l) => (pi > 0 && l.unwrap_or(true)).then(|| pi - 1),
+        };
+        if spec.phase[..pi].iter().any(|q| q.name == p.name) {
+            c.push(
+                format!("{key}.name"),
+                format!("phase name {:?} given twice", p.name),
+            );
+        }
+        ends.push(None);
+        body_of.push(match (&p.link_from, body_of.last()) {
+            (Some(_), _) => body_of.iter().max().map_or(0, |b| b + 1),
+            (None, Some(&b)) => b,
+            (None, None) => 0,
+        });
+        let prev = link_index.and_then(|j| ends[j].clone());
         let n0 = c.len();
         let Some(body) = body_config(
             &vehicle,
@@ -680,12 +743,12 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             }
         }
         // Linkage with the previous phase.
-        let link = pi > 0 && p.link_previous.unwrap_or(true);
+        let link = link_index.is_some();
         let tank = p.burning_tank.clone().unwrap_or_default();
-        if link {
+        if let Some(from) = link_index {
             let same_tank = prev
                 .as_ref()
-                .is_some_and(|(t, _, _)| !t.is_empty() && *t == tank);
+                .is_some_and(|(_, t, _, _, _)| !t.is_empty() && *t == tank);
             let mut states: Vec<(usize, usize, f64)> = (0..6).map(|i| (i, i, 0.0)).collect();
             if same_tank {
                 states.push((6, 6, 0.0));
@@ -694,7 +757,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 initial_state[6] = Bound::fixed(prop0);
             }
             linkages.push(Linkage {
-                from: (pi - 1, End::Final),
+                from: (from, End::Final),
                 to: (pi, End::Initial),
                 states,
                 time: true,
@@ -705,7 +768,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         let tf = p.tf_s.bound(1.0);
         let duration = p.duration_s.map_or(Bound::FREE, |d| Bound::new(d[0], d[1]));
         let t0_guess = match (&prev, link) {
-            (Some((_, _, t)), true) => *t,
+            (Some((_, _, _, t, _)), true) => *t,
             _ => p.t0_s.guess_value().unwrap_or(0.0),
         };
         let tf_guess = p
@@ -720,11 +783,11 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         }
         // Initial guess.
         let start = x0.clone().or_else(|| {
-            prev.as_ref().filter(|_| link).map(|(_, x, _)| {
+            prev.as_ref().filter(|_| link).map(|(_, _, x, _, _)| {
                 let mut x = x.clone();
                 if !(prev
                     .as_ref()
-                    .is_some_and(|(t, _, _)| !t.is_empty() && *t == tank))
+                    .is_some_and(|(_, t, _, _, _)| !t.is_empty() && *t == tank))
                 {
                     x[6] = prop0;
                 }
@@ -898,19 +961,23 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             }
         }
         let end_state = guess.states.last().cloned().unwrap_or_default();
-        if link && prev.is_some() && prev_form != form {
+        if let Some((from_name, _, _, _, from_form)) = prev.as_ref().filter(|_| link)
+            && *from_form != form
+        {
             c.push(
                 format!("{key}.states"),
-                "a phase linked to the previous one must use the same state coordinates",
+                format!(
+                    "a phase must use the same state coordinates as the phase it links to \
+                     ({from_name:?})"
+                ),
             );
         }
-        prev_form = form;
         guess.states = guess
             .states
             .iter()
             .map(|x| form_state(&model, form, x))
             .collect();
-        prev = Some((tank, end_state, tf_guess));
+        ends[pi] = Some((p.name.clone(), tank, end_state, tf_guess, form));
         if c.len() > n0 {
             continue;
         }
@@ -1018,5 +1085,6 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         options,
         models,
         control_deg,
+        body: body_of,
     })
 }

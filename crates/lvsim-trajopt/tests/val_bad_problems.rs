@@ -141,3 +141,34 @@ fn incomplete_or_mixed_thrust_axis_controls_are_named() {
         "{e}"
     );
 }
+
+#[test]
+fn bad_phase_links_are_named() {
+    // A second phase linked to a phase that does not come before it, and a duplicate name.
+    let shuttle = shuttle_text();
+    let start = shuttle.find("[[phase]]").expect("phase");
+    let end = shuttle.find("[[objective]]").expect("objective");
+    let phase = &shuttle[start..end];
+    let second = phase
+        .replacen("[[phase]]", "[[phase]]\nlink_from = \"later\"", 1)
+        .replace("guess = { simulate = true }", "");
+    let t = format!("{}{second}{}", &shuttle[..end], &shuttle[end..]);
+    let e = load_err("bad_link.toml", &t);
+    assert!(
+        e.contains("phase[1].link_from") && e.contains("\"later\" is not an earlier phase"),
+        "{e}"
+    );
+    assert!(
+        e.contains("phase[1].name") && e.contains("given twice"),
+        "{e}"
+    );
+    let t = t.replace(
+        "link_from = \"later\"",
+        "link_from = \"entry\"\nlink_previous = false",
+    );
+    let e = load_err("bad_link2.toml", &t);
+    assert!(
+        e.contains("phase[1].link_from") && e.contains("give one of them"),
+        "{e}"
+    );
+}

@@ -171,6 +171,70 @@ fn val_delta_iii_final_mass() {
     }
 }
 
+/// Linkage at separation: the second body's initial position/velocity/time equal the core
+/// phase's final ones to the NLP's equality tolerance (relative, with margin).
+const SEPARATION_LINK_REL_TOL: f64 = 1e-6;
+/// The spent core's mass: lump p3's dry mass plus the 100 kg residual its tank holds at the
+/// core's burnout (vehicle file); the propellant state is linked and not burnt (throttle 0).
+const SPENT_CORE_MASS_KG: f64 = 8730.0 + 100.0;
+const SPENT_CORE_MASS_TOL_KG: f64 = 1e-6;
+
+/// A second body in one problem (`link_from`): the Delta III with the spent core flying on
+/// ballistically for 200 s after the core phase. Its phase has no free controls, so the
+/// ascent's optimum is the published one (same bound as the four-phase problem); the spent core
+/// starts at the core's end state with its own mass, its trajectory re-simulates like the
+/// others, and it is a body of its own (left out of the reference for the inverse model).
+#[test]
+fn val_delta_iii_with_spent_core_as_second_body() {
+    let case = load("delta-iii-ascent-spent-core.toml");
+    assert_eq!(case.body, vec![0, 0, 0, 0, 1]);
+    let r = optimize(&case.problem, &case.options, None).expect("optimize");
+    assert!(r.status.is_success(), "{:?}", r.status);
+    let m = -r.objective;
+    eprintln!(
+        "Delta III + spent core: m_f {m:.7} kg, iterations {}",
+        r.iterations()
+    );
+    assert!((m - 7529.712287).abs() < DELTA_MASS_TOL_KG, "m_f {m}");
+    let (core, spent) = (&r.phases[2], &r.phases[4]);
+    assert_eq!(spent.name, "spent core");
+    let a = core.states.last().expect("end");
+    let b = &spent.states[0];
+    for i in 0..6 {
+        assert!(
+            (a[i] - b[i]).abs() < SEPARATION_LINK_REL_TOL * a[i].abs().max(1.0),
+            "state {i}: {} vs {}",
+            a[i],
+            b[i]
+        );
+    }
+    assert!((core.tf - spent.t0).abs() < SEPARATION_LINK_REL_TOL * core.tf);
+    // Mass: dry structure of p3 plus the propellant state, constant over the coast.
+    let dry = 8730.0;
+    for x in [&spent.states[0], spent.states.last().expect("end")] {
+        assert!(
+            (dry + x[6] - SPENT_CORE_MASS_KG).abs() < SPENT_CORE_MASS_TOL_KG,
+            "{x:?}"
+        );
+    }
+    // The upper stage is not affected by the second body: it still starts where the core ends.
+    let c = &r.phases[3].states[0];
+    for i in 0..6 {
+        assert!((a[i] - c[i]).abs() < SEPARATION_LINK_REL_TOL * a[i].abs().max(1.0));
+    }
+    let pts: Vec<&dyn PointFunctions> = case.problem.phases.iter().map(|p| &*p.model).collect();
+    let dev = resimulate(&case.models, &pts, &r.phases);
+    eprintln!(
+        "resim spent core: {:.3e} m, {:.3e} m/s",
+        dev[4].position_m, dev[4].velocity_m_s
+    );
+    assert!(
+        dev[4].error.is_none() && dev[4].position_m < 0.1 && dev[4].velocity_m_s < 1e-3,
+        "{:?}",
+        dev[4]
+    );
+}
+
 /// HS 20/phase with the thrust-axis controls against CasADi's HS 20/phase with the same
 /// control formulation (unit vector + norm constraint): measured Δ 9.7e-4 kg. The converged
 /// models agree to 3e-5 kg (LGR vs CasADi Richardson), the HS-20 solutions to ~1e-3; the
