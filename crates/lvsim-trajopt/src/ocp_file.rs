@@ -239,6 +239,21 @@ pub struct OcpCase {
     pub body: Vec<usize>,
 }
 
+/// The end of a loaded phase, where a later phase can start (its linkage and guess).
+#[derive(Clone)]
+struct PhaseEnd {
+    /// Phase name.
+    name: String,
+    /// Its burning tank (empty: none).
+    tank: String,
+    /// Guess end state in the model's coordinates.
+    state: Vec<f64>,
+    /// Guess end time (s).
+    tf_guess: f64,
+    /// Its state coordinates.
+    form: StateForm,
+}
+
 const GEO_KEYS: [&str; 6] = [
     "latitude_deg",
     "longitude_deg",
@@ -317,9 +332,8 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
     let mut models = Vec::new();
     let mut control_deg = Vec::new();
     let mut linkages = Vec::new();
-    // Per phase loaded so far, by index: (name, burning tank, guess end state in the model's
-    // coordinates, guess tf, state coordinates); the end a later phase links to.
-    let mut ends: Vec<Option<(String, String, Vec<f64>, f64, StateForm)>> = Vec::new();
+    // Per phase loaded so far, by index: the end a later phase links to.
+    let mut ends: Vec<Option<PhaseEnd>> = Vec::new();
     let mut body_of: Vec<usize> = Vec::new();
     let d2r = std::f64::consts::PI / 180.0;
     for (pi, p) in spec.phase.iter().enumerate() {
@@ -748,7 +762,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         if let Some(from) = link_index {
             let same_tank = prev
                 .as_ref()
-                .is_some_and(|(_, t, _, _, _)| !t.is_empty() && *t == tank);
+                .is_some_and(|e| !e.tank.is_empty() && e.tank == tank);
             let mut states: Vec<(usize, usize, f64)> = (0..6).map(|i| (i, i, 0.0)).collect();
             if same_tank {
                 states.push((6, 6, 0.0));
@@ -768,7 +782,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         let tf = p.tf_s.bound(1.0);
         let duration = p.duration_s.map_or(Bound::FREE, |d| Bound::new(d[0], d[1]));
         let t0_guess = match (&prev, link) {
-            (Some((_, _, _, t, _)), true) => *t,
+            (Some(e), true) => e.tf_guess,
             _ => p.t0_s.guess_value().unwrap_or(0.0),
         };
         let tf_guess = p
@@ -783,12 +797,9 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         }
         // Initial guess.
         let start = x0.clone().or_else(|| {
-            prev.as_ref().filter(|_| link).map(|(_, _, x, _, _)| {
-                let mut x = x.clone();
-                if !(prev
-                    .as_ref()
-                    .is_some_and(|(_, t, _, _, _)| !t.is_empty() && *t == tank))
-                {
+            prev.as_ref().filter(|_| link).map(|e| {
+                let mut x = e.state.clone();
+                if e.tank.is_empty() || e.tank != tank {
                     x[6] = prop0;
                 }
                 x
@@ -961,7 +972,11 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             }
         }
         let end_state = guess.states.last().cloned().unwrap_or_default();
-        if let Some((from_name, _, _, _, from_form)) = prev.as_ref().filter(|_| link)
+        if let Some(PhaseEnd {
+            name: from_name,
+            form: from_form,
+            ..
+        }) = prev.as_ref().filter(|_| link)
             && *from_form != form
         {
             c.push(
@@ -977,7 +992,13 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             .iter()
             .map(|x| form_state(&model, form, x))
             .collect();
-        ends[pi] = Some((p.name.clone(), tank, end_state, tf_guess, form));
+        ends[pi] = Some(PhaseEnd {
+            name: p.name.clone(),
+            tank,
+            state: end_state,
+            tf_guess,
+            form,
+        });
         if c.len() > n0 {
             continue;
         }
