@@ -31,6 +31,7 @@
 //!   { name = "bank_deg", bounds = [-89.0, 1.0], guess = -75.0 },
 //! ]
 //! # fixed_controls = { throttle = 1.0, beta_deg = 0.0 }   # the rest (default 0, throttle 1 with a tank)
+//! # fixed_controls = { throttle = "throttle_level" }     # a string: the [[parameter]] of that name
 //! initial = { altitude_m = 79248.0, latitude_deg = 0.0, longitude_deg = 0.0,
 //!             speed_m_s = 7802.88, flight_path_deg = -1.0, heading_deg = 90.0 }
 //! final = { altitude_m = 24384.0, speed_m_s = 762.0, flight_path_deg = -5.0 }
@@ -44,7 +45,36 @@
 //! end = "final"                              # initial | final
 //! quantity = "latitude_deg"
 //! weight = -1.0                              # negative: maximize
+//!
+//! # [[parameter]]                            # a static parameter (see below)
+//! # name = "throttle_level"
+//! # bounds = [0.5, 1.0]
+//! # guess = 0.8
+//! # scale = 1.0                              # optional: NLP scale (default: from the bounds)
+//!
+//! # initial = { propellant_kg = "load" }     # a tank's initial load as a parameter (kg)
+//!
+//! # [[objective]]                            # a linear objective term on a parameter
+//! # parameter = "throttle_level"
+//! # weight = 1.0
 //! ```
+//!
+//! **Static parameters.** A `[[parameter]]` is one decision variable, constant over the whole
+//! problem, with `bounds = [lo, hi]` (lo ≤ hi; equal bounds fix it), a `guess` inside them and
+//! an optional positive `scale`. A phase uses it as a constant control by naming it in
+//! `fixed_controls` (`{ alpha_deg = "alpha_trim" }`; a number there stays a fixed value); any
+//! number of phases may name the same parameter, each control at most once per phase. The
+//! control is then an input of the phase's model like an optimized one, and its slot maps to
+//! the parameter's single NLP column at every point: the model's exact derivatives carry over
+//! unchanged. Units: the parameter takes the unit of the controls it drives — degrees when
+//! they are written `_deg` (its bounds, guess and scale are then in degrees), else SI; all its
+//! uses must agree. An `[[objective]]` with `parameter` and `weight` (nothing else) adds
+//! `weight · value` in that unit. `initial.propellant_kg = "name"` makes the burning tank's
+//! load at the phase start equal to the parameter (kg; a linear row x₆(t₀) = p; not for a
+//! tank that burns on from the previous phase). The optimal values (with their bound multipliers) are in
+//! `OptimizationResult::parameters`; the trajectory carries the value as the control. A
+//! parameter that no `fixed_controls` and no objective names, an unknown parameter name, lo
+//! > hi, NaN and a guess outside the bounds are errors naming the key.
 //!
 //! Quantities (`initial`, `final`, `path`, `objective`): altitude_m, latitude_deg,
 //! longitude_deg, speed_m_s, flight_path_deg, heading_deg, mass_kg, propellant_kg, radius_m,
@@ -81,7 +111,10 @@ use serde::Deserialize;
 use crate::collocation::Method;
 use crate::endpoint::EndpointDerivatives;
 use crate::ipopt::IpoptOptions;
-use crate::problem::{Bound, BoundaryConstraint, End, Guess, Linkage, MayerTerm, Phase, Problem};
+use crate::problem::{
+    Bound, BoundaryConstraint, End, Guess, Linkage, MayerTerm, Parameter, ParameterTerm, Phase,
+    Problem, StateParameter,
+};
 use crate::solve::OptimizeOptions;
 use crate::three_dof::{
     ControlVar, EndQuantity, Quantity, StateForm, ThreeDofPhase, form_state, state_from,
@@ -95,6 +128,25 @@ struct FileSpec {
     phase: Vec<PhaseSpec>,
     #[serde(default)]
     objective: Vec<ObjectiveSpec>,
+    #[serde(default)]
+    parameter: Vec<ParameterSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ParameterSpec {
+    name: String,
+    bounds: [f64; 2],
+    guess: f64,
+    scale: Option<f64>,
+}
+
+/// A `fixed_controls` entry: a value, or the name of a `[[parameter]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum FixedValue {
+    Value(f64),
+    Parameter(String),
 }
 
 #[derive(Debug, Deserialize)]
@@ -143,6 +195,7 @@ impl BoundSpec {
 enum InitialValue {
     Vector([f64; 3]),
     Bound(BoundSpec),
+    Parameter(String),
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -175,7 +228,7 @@ struct PhaseSpec {
     tf_guess_s: Option<f64>,
     controls: Vec<ControlSpec>,
     #[serde(default)]
-    fixed_controls: BTreeMap<String, f64>,
+    fixed_controls: BTreeMap<String, FixedValue>,
     #[serde(default)]
     initial: BTreeMap<String, InitialValue>,
     #[serde(default, rename = "final")]
@@ -204,9 +257,10 @@ struct GuessSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObjectiveSpec {
-    phase: String,
-    end: String,
-    quantity: String,
+    phase: Option<String>,
+    end: Option<String>,
+    quantity: Option<String>,
+    parameter: Option<String>,
     weight: f64,
 }
 
@@ -221,6 +275,8 @@ pub struct OcpCase {
     pub models: Vec<ThreeDofPhase>,
     /// Per phase, per control: true if written in degrees.
     pub control_deg: Vec<Vec<bool>>,
+    /// Per parameter: true if in degrees (it drives `_deg` controls).
+    pub parameter_deg: Vec<bool>,
 }
 
 const GEO_KEYS: [&str; 6] = [
@@ -297,6 +353,37 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         .max_radius_m
         .unwrap_or(2.0 * env.planet.equatorial_radius_m);
     let v_max = spec.problem.max_speed_m_s.unwrap_or(2.0e4);
+    // Static parameters (values in the unit of the controls they drive; see below).
+    for (k, ps) in spec.parameter.iter().enumerate() {
+        let pk = format!("parameter[{k}]");
+        if ps.name.is_empty() {
+            c.push(format!("{pk}.name"), "must not be empty");
+        }
+        if spec.parameter[..k].iter().any(|q| q.name == ps.name) {
+            c.push(format!("{pk}.name"), format!("{:?} defined twice", ps.name));
+        }
+        let [lo, hi] = ps.bounds;
+        let ordered = lo <= hi;
+        if !ordered {
+            c.push(format!("{pk}.bounds"), "need lower ≤ upper (and no NaN)");
+        }
+        let inside = ps.guess >= lo && ps.guess <= hi;
+        if !ps.guess.is_finite() {
+            c.push(format!("{pk}.guess"), format!("{} is not finite", ps.guess));
+        } else if ordered && !inside {
+            c.push(
+                format!("{pk}.guess"),
+                format!("{} is outside the bounds [{lo}, {hi}]", ps.guess),
+            );
+        }
+        if let Some(sc) = ps.scale {
+            c.positive(&format!("{pk}.scale"), sc);
+        }
+    }
+    let parameter_index = |name: &str| spec.parameter.iter().position(|q| q.name == name);
+    // Per parameter: the (key, in degrees) of each use.
+    let mut parameter_uses: Vec<Vec<(String, bool)>> = vec![Vec::new(); spec.parameter.len()];
+    let mut state_parameters = Vec::new();
     let mut phases = Vec::new();
     let mut models = Vec::new();
     let mut control_deg = Vec::new();
@@ -394,17 +481,43 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             0.0
         };
         let mut fixed_euler = [0.0; 3];
-        for (name, &v) in &p.fixed_controls {
+        // Per control: the parameter supplying it (after the optimized controls).
+        let mut control_parameter: Vec<Option<usize>> = vec![None; controls.len()];
+        for (name, fv) in &p.fixed_controls {
             let fk = format!("{key}.fixed_controls.{name}");
-            c.finite(&fk, v);
+            if let FixedValue::Value(v) = fv {
+                c.finite(&fk, *v);
+            }
             match ControlVar::parse(name) {
                 Some((var, is_deg)) => {
                     if controls.contains(&var) {
-                        c.push(fk, "also an optimized control");
+                        c.push(fk, "also an optimized control (or given twice)");
                         continue;
                     }
-                    let v = if is_deg { v * d2r } else { v };
-                    var.set(&mut fixed, &mut fixed_euler, v);
+                    let s = if is_deg { d2r } else { 1.0 };
+                    match fv {
+                        FixedValue::Value(v) => var.set(&mut fixed, &mut fixed_euler, v * s),
+                        FixedValue::Parameter(pn) => {
+                            let Some(k) = parameter_index(pn) else {
+                                c.push(
+                                    fk,
+                                    format!(
+                                        "unknown parameter {pn:?} (defined: {:?})",
+                                        spec.parameter.iter().map(|q| &q.name).collect::<Vec<_>>()
+                                    ),
+                                );
+                                continue;
+                            };
+                            // A model control whose input slot the parameter fills.
+                            parameter_uses[k].push((fk, is_deg));
+                            controls.push(var);
+                            control_parameter.push(Some(k));
+                            cbounds.push(Bound::FREE);
+                            crate_.push(None);
+                            deg.push(is_deg);
+                            cguess.push(GuessValue::Number(spec.parameter[k].guess * s));
+                        }
+                    }
                 }
                 None => c.push(fk, format!("unknown control {name:?}")),
             }
@@ -556,8 +669,24 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             || (num("speed_m_s").is_some()
                 && num("flight_path_deg").is_some()
                 && num("heading_deg").is_some());
+        // `initial.propellant_kg = "name"`: the load is a parameter (x₆(t₀) = p).
+        let mut prop_param: Option<usize> = None;
         let prop0 = match p.initial.get("propellant_kg") {
             Some(InitialValue::Bound(BoundSpec::Value(v))) => Some(*v),
+            Some(InitialValue::Parameter(pn)) => {
+                let pk = format!("{key}.initial.propellant_kg");
+                match parameter_index(pn) {
+                    Some(k) => {
+                        parameter_uses[k].push((pk, false));
+                        prop_param = Some(k);
+                        Some(spec.parameter[k].guess)
+                    }
+                    None => {
+                        c.push(pk, format!("unknown parameter {pn:?}"));
+                        None
+                    }
+                }
+            }
             Some(_) => {
                 c.push(format!("{key}.initial.propellant_kg"), "must be a number");
                 None
@@ -605,6 +734,9 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             for (b, v) in initial_state.iter_mut().zip(&xf) {
                 *b = Bound::fixed(*v);
             }
+            if prop_param.is_some() {
+                initial_state[6] = Bound::FREE;
+            }
             x0 = Some(x);
         }
         for (name, v) in &p.initial {
@@ -616,6 +748,12 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 continue;
             }
             match v {
+                InitialValue::Parameter(_) if name == "propellant_kg" => {
+                    initial_state[6] = Bound::FREE;
+                }
+                InitialValue::Parameter(_) => {
+                    c.push(&k, "only propellant_kg takes a parameter name");
+                }
                 InitialValue::Vector(_) => {
                     if name != "velocity_ned_m_s" {
                         c.push(&k, "a vector is only allowed for velocity_ned_m_s");
@@ -689,7 +827,13 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             let mut states: Vec<(usize, usize, f64)> = (0..6).map(|i| (i, i, 0.0)).collect();
             if same_tank {
                 states.push((6, 6, 0.0));
-            } else {
+                if prop_param.is_some() {
+                    c.push(
+                        format!("{key}.initial.propellant_kg"),
+                        "the same tank burns on from the previous phase: its load is not free",
+                    );
+                }
+            } else if prop_param.is_none() {
                 // A new tank starts at its load (or the given `initial.propellant_kg`).
                 initial_state[6] = Bound::fixed(prop0);
             }
@@ -934,21 +1078,79 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 0.0
             }),
             control_rate: crate_,
+            control_parameter,
             guess,
         });
         debug_assert_eq!(phases.last().map(|p| p.path_bounds.len()), Some(np));
+        if let Some(k) = prop_param {
+            state_parameters.push(StateParameter {
+                phase: phases.len() - 1,
+                end: End::Initial,
+                state: 6,
+                parameter: k,
+            });
+        }
         let _ = nu;
         models.push(tpm);
         control_deg.push(deg);
     }
+    // Parameter units: those of the controls they drive (all alike).
+    let mut parameter_deg = vec![false; spec.parameter.len()];
+    for (k, uses) in parameter_uses.iter().enumerate() {
+        if let Some((_, d0)) = uses.first() {
+            parameter_deg[k] = *d0;
+            if let Some((other, _)) = uses.iter().find(|(_, d)| d != d0) {
+                c.push(
+                    format!("parameter[{k}]"),
+                    format!(
+                        "drives controls in degrees and in SI units ({} and {other})",
+                        uses[0].0
+                    ),
+                );
+            }
+        }
+    }
     let mut mayer = Vec::new();
+    let mut parameter_objective = Vec::new();
     for (k, o) in spec.objective.iter().enumerate() {
         let key = format!("objective[{k}]");
-        let Some(pi) = spec.phase.iter().position(|p| p.name == o.phase) else {
-            c.push(format!("{key}.phase"), format!("no phase {:?}", o.phase));
+        c.finite(&format!("{key}.weight"), o.weight);
+        if let Some(pn) = &o.parameter {
+            if o.phase.is_some() || o.end.is_some() || o.quantity.is_some() {
+                c.push(
+                    format!("{key}.parameter"),
+                    "a parameter term takes only `parameter` and `weight`",
+                );
+                continue;
+            }
+            let Some(pk) = parameter_index(pn) else {
+                c.push(
+                    format!("{key}.parameter"),
+                    format!("unknown parameter {pn:?}"),
+                );
+                continue;
+            };
+            parameter_uses[pk].push((format!("{key}.parameter"), parameter_deg[pk]));
+            // The weight applies to the parameter in the user's unit (e.g. degrees).
+            let s = if parameter_deg[pk] { d2r } else { 1.0 };
+            parameter_objective.push(ParameterTerm {
+                parameter: pk,
+                weight: o.weight / s,
+            });
+            continue;
+        }
+        let (Some(phase), Some(end), Some(quantity)) = (&o.phase, &o.end, &o.quantity) else {
+            c.push(
+                &key,
+                "needs phase, end and quantity (or parameter) besides weight",
+            );
             continue;
         };
-        let end = match o.end.as_str() {
+        let Some(pi) = spec.phase.iter().position(|p| p.name == *phase) else {
+            c.push(format!("{key}.phase"), format!("no phase {phase:?}"));
+            continue;
+        };
+        let end = match end.as_str() {
             "initial" => End::Initial,
             "final" => End::Final,
             e => {
@@ -959,18 +1161,17 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 continue;
             }
         };
-        c.finite(&format!("{key}.weight"), o.weight);
-        let Some((q, s)) = Quantity::parse(&o.quantity) else {
+        let Some((q, s)) = Quantity::parse(quantity) else {
             c.push(
                 format!("{key}.quantity"),
-                format!("unknown quantity {:?}", o.quantity),
+                format!("unknown quantity {quantity:?}"),
             );
             continue;
         };
         if (q.needs_evaluation() && q != Quantity::Mass) || q == Quantity::ThrustAxisNorm {
             c.push(
                 format!("{key}.quantity"),
-                format!("{} is a path quantity", o.quantity),
+                format!("{quantity} is a path quantity"),
             );
             continue;
         }
@@ -987,6 +1188,31 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             weight: o.weight / s,
         });
     }
+    for (k, uses) in parameter_uses.iter().enumerate() {
+        if uses.is_empty() {
+            c.push(
+                format!("parameter[{k}]"),
+                format!(
+                    "{:?} is used by no phase's fixed_controls and no objective",
+                    spec.parameter[k].name
+                ),
+            );
+        }
+    }
+    let parameters = spec
+        .parameter
+        .iter()
+        .zip(&parameter_deg)
+        .map(|(ps, &is_deg)| {
+            let s = if is_deg { d2r } else { 1.0 };
+            Parameter {
+                name: ps.name.clone(),
+                bound: Bound::new(ps.bounds[0] * s, ps.bounds[1] * s),
+                guess: ps.guess * s,
+                scale: ps.scale.map(|v| v * s),
+            }
+        })
+        .collect();
     if spec.objective.is_empty() && !phases.iter().any(|p| p.lagrange_weight != 0.0) {
         c.push(
             "objective",
@@ -1011,6 +1237,9 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         phases,
         linkages,
         mayer,
+        parameters,
+        parameter_objective,
+        state_parameters,
         objective_scale: spec.problem.objective_scale,
     };
     c.finish(OcpCase {
@@ -1018,5 +1247,6 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         options,
         models,
         control_deg,
+        parameter_deg,
     })
 }

@@ -5,6 +5,14 @@
 //! join phase ends (continuity with optional jumps, e.g. a separation Δv); the objective is a
 //! weighted sum of Mayer terms (endpoint functions) and the phases' Lagrange integrals, so
 //! Mayer, Lagrange, Bolza and weighted multi-objective forms are all one thing.
+//!
+//! **Static parameters** ([`Parameter`]) are decision variables constant over the whole
+//! problem. A phase uses one as a constant control ([`Phase::control_parameter`]): the model
+//! is unchanged — the parameter fills that control's input slot at every point, and the
+//! transcription maps the slot to the parameter's single NLP column, so the model's exact
+//! derivatives carry over. The objective may weight parameters linearly
+//! ([`Problem::parameter_objective`]), and a state at a phase end may equal a parameter
+//! ([`StateParameter`], e.g. an initial propellant load to be optimized).
 
 use crate::endpoint::EndpointDerivatives;
 use crate::model::PointFunctions;
@@ -126,8 +134,51 @@ pub struct Phase {
     /// Bounds on the control rates (per control, unit/s), imposed between consecutive points
     /// as `|u_{j+1} − u_j| ≤ rate·(t_{j+1} − t_j)`; `None` for no limit.
     pub control_rate: Vec<Option<f64>>,
+    /// Per control: the index of the [`Problem::parameters`] entry that supplies it (a
+    /// control constant over the phase, shared with every other use of that parameter), or
+    /// `None` for a control free at every point. The parameter's bounds are intersected with
+    /// the control's `control_bounds`; the guess's control values are not used for it.
+    /// One parameter drives at most one control of a phase.
+    pub control_parameter: Vec<Option<usize>>,
     /// Initial guess.
     pub guess: Guess,
+}
+
+/// A static parameter: one NLP variable, constant over the whole problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    /// Name (in results and error messages).
+    pub name: String,
+    /// Bounds (SI; intersected with the bounds of every control it drives).
+    pub bound: Bound,
+    /// Initial guess (must lie within the bounds).
+    pub guess: f64,
+    /// Scale of the NLP variable (`None`: from the bounds, as other variables; else the
+    /// guess's magnitude, else 1).
+    pub scale: Option<f64>,
+}
+
+/// A boundary value given by a parameter: `x_state(t_end) = p` in phase `phase` (a linear
+/// equality row; the state's bounds at that point become the parameter's, intersected).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateParameter {
+    /// Phase index.
+    pub phase: usize,
+    /// Which end.
+    pub end: End,
+    /// State index.
+    pub state: usize,
+    /// Index into [`Problem::parameters`].
+    pub parameter: usize,
+}
+
+/// A linear objective term `weight · p` on a [`Parameter`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParameterTerm {
+    /// Index into [`Problem::parameters`].
+    pub parameter: usize,
+    /// Weight (negative to maximize).
+    pub weight: f64,
 }
 
 /// A continuity condition between two phase ends:
@@ -154,6 +205,12 @@ pub struct Problem {
     pub linkages: Vec<Linkage>,
     /// Mayer terms.
     pub mayer: Vec<MayerTerm>,
+    /// Static parameters (see [`Parameter`]).
+    pub parameters: Vec<Parameter>,
+    /// Objective terms on parameters.
+    pub parameter_objective: Vec<ParameterTerm>,
+    /// Boundary values given by parameters.
+    pub state_parameters: Vec<StateParameter>,
     /// Objective scale (the NLP minimizes objective / scale); `None` = from the initial guess.
     pub objective_scale: Option<f64>,
 }

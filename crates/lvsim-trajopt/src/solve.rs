@@ -90,6 +90,20 @@ pub struct Violation {
     pub bounds: (f64, f64),
 }
 
+/// The optimal value of a static parameter ([`crate::problem::Parameter`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterValue {
+    /// Name.
+    pub name: String,
+    /// Value (SI).
+    pub value: f64,
+    /// IPOPT's lower-bound multiplier z_L ≥ 0, unscaled: the objective's rate of increase
+    /// per unit of the parameter as the lower bound pushes it up (0 when inactive).
+    pub multiplier_lower: f64,
+    /// Upper-bound multiplier z_U ≥ 0, unscaled (0 when inactive).
+    pub multiplier_upper: f64,
+}
+
 /// Result of [`optimize`].
 #[derive(Debug, Clone)]
 pub struct OptimizationResult {
@@ -99,6 +113,8 @@ pub struct OptimizationResult {
     pub objective: f64,
     /// Trajectory per phase (points of the final mesh).
     pub phases: Vec<PhaseTrajectory>,
+    /// The static parameters, in problem order.
+    pub parameters: Vec<ParameterValue>,
     /// Unscaled constraint multipliers of the last solve (defects first, see
     /// [`Transcription`]).
     pub multipliers: Vec<f64>,
@@ -150,13 +166,19 @@ pub fn optimize(
     };
     let mut meshes: Vec<Mesh> = (0..np).map(|i| Mesh::uniform(intervals(i))).collect();
     let mut guesses: Option<Vec<Guess>> = None;
+    let mut parameter_guess: Option<Vec<f64>> = None;
     let mut passes = Vec::new();
     let mut ipopt = options.ipopt.clone();
     loop {
         let pass = passes.len();
         let t0 = Instant::now();
-        let mut tr =
-            Transcription::with_guesses(problem, options.method, &meshes, guesses.as_deref())?;
+        let mut tr = Transcription::with_guesses(
+            problem,
+            options.method,
+            &meshes,
+            guesses.as_deref(),
+            parameter_guess.as_deref(),
+        )?;
         if let Some(p) = progress.as_deref_mut() {
             // Forward iterations to the caller with the pass number.
             let p: &mut dyn FnMut(usize, &IterationInfo) = p;
@@ -171,6 +193,7 @@ pub fn optimize(
         tr.on_iteration = None;
         let x = tr.unscaled(&sol.x);
         let phases = tr.trajectory(&x);
+        let pvalues = tr.parameter_values(&x);
         let mut max_error = Vec::with_capacity(np);
         let mut errors = Vec::with_capacity(np);
         // A failure after the solve (error estimate, constraint report) is reported, and
@@ -251,10 +274,24 @@ pub fn optimize(
                     bounds: (lo[r], hi[r]),
                 })
                 .collect();
+            let zl = tr.unscaled_bound_multipliers(&sol.mult_x_l);
+            let zu = tr.unscaled_bound_multipliers(&sol.mult_x_u);
+            let parameters = problem
+                .parameters
+                .iter()
+                .enumerate()
+                .map(|(k, p)| ParameterValue {
+                    name: p.name.clone(),
+                    value: pvalues[k],
+                    multiplier_lower: zl.get(k).copied().unwrap_or(f64::NAN),
+                    multiplier_upper: zu.get(k).copied().unwrap_or(f64::NAN),
+                })
+                .collect();
             return Ok(OptimizationResult {
                 status: sol.status,
                 objective,
                 phases,
+                parameters,
                 multipliers: tr.unscaled_multipliers(&sol.mult_g),
                 violations,
                 passes,
@@ -267,6 +304,7 @@ pub fn optimize(
             });
         }
         guesses = Some(phases.iter().map(guess_from).collect());
+        parameter_guess = Some(pvalues);
         meshes = new_meshes;
         // Warm start from a converged neighbour: start the barrier small.
         ipopt.extra.retain(|(k, _)| k != "mu_init");

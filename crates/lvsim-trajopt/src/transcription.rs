@@ -1,11 +1,13 @@
 //! The transcription of a [`Problem`] into a sparse [`Nlp`]: variables, constraints, exact
 //! sparse Jacobian and Lagrangian Hessian, and automatic scaling.
 //!
-//! **Variables**, phase by phase: at every point the states, and the controls where the
-//! point is collocated ([`crate::collocation`]); then t₀ and t_f. **Constraints**, phase by
+//! **Variables**: first the static parameters ([`crate::problem::Parameter`]), one column
+//! each; then phase by phase: at every point the states, and the controls where the point is
+//! collocated ([`crate::collocation`]) — except the controls a parameter supplies, whose
+//! input slot maps to the parameter's column at every point; then t₀ and t_f. **Constraints**, phase by
 //! phase: the defect rows (state by state), the path functions at every collocated point,
 //! control-rate limits between consecutive collocated points, the boundary conditions, the
-//! duration bound; then the linkages.
+//! duration bound; then the linkages, then the boundary values given by parameters.
 //!
 //! **Derivatives.** The model is evaluated once per collocated point on dual vectors: the
 //! per-point Jacobian block (outputs × `[x, u, t]`) and the Hessian of the multiplier-weighted
@@ -13,11 +15,15 @@
 //! t = t₀ + τT; the chain rule for both is applied here exactly (see
 //! [`crate::model::PointFunctions::hessian`]). The sparsity structure — the union of the per-point dense
 //! blocks, the linear terms and the endpoint blocks — is found once when the transcription is
-//! built. No finite differences.
+//! built. No finite differences. A parameter's column appears in the block of every point
+//! (of every phase) that uses it: the entries of one (row, column) or (column, column) pair
+//! are merged into one non-zero when the structure is built, and the per-point contributions
+//! are summed into it — the model's derivatives are used unchanged.
 //!
 //! **Scaling.** The NLP variables are `y = x / s_x` with `s_x` from the variable's bounds
 //! (the larger finite magnitude) or, when unbounded, the largest magnitude of that state or
-//! control in the initial guess; defect rows are scaled by their state's scale, path and
+//! control in the initial guess (a parameter: its own `scale` if given, else its bounds, else
+//! its guess); defect rows are scaled by their state's scale, path and
 //! boundary rows by their bounds' magnitude, the objective by its value at the guess (or the
 //! problem's `objective_scale`). IPOPT's own gradient-based scaling then acts on top.
 
@@ -74,6 +80,14 @@ pub enum TranscriptionError {
         /// Why.
         reason: String,
     },
+    /// A static parameter is malformed or used inconsistently.
+    #[error("parameter `{name}`: {reason}")]
+    Parameter {
+        /// Parameter name.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The model fails at the initial guess.
     #[error("phase `{phase}`: the model fails at the initial guess (t = {t} s): {source}")]
     Model {
@@ -112,6 +126,25 @@ struct Point {
     x: usize,
     u: Option<usize>,
     path_row: Option<usize>,
+}
+
+/// Where the NLP column of a control of a collocated point is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ControlCol {
+    /// The point's own control block, at this offset.
+    Point(usize),
+    /// A static parameter's column.
+    Parameter(usize),
+}
+
+impl ControlCol {
+    /// The column at a point whose own control block starts at `u`.
+    fn at(self, u: usize) -> usize {
+        match self {
+            Self::Point(o) => u + o,
+            Self::Parameter(c) => c,
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -158,6 +191,17 @@ struct PhaseLayout {
     hess_idx: Vec<Vec<usize>>,
     method: Method,
     mesh: Mesh,
+    /// Per control: its column at a collocated point.
+    controls: Vec<ControlCol>,
+    /// Some control comes from a parameter (else every point's controls are contiguous).
+    uses_parameters: bool,
+}
+
+impl PhaseLayout {
+    /// NLP column of control `i` at a point whose own control block starts at `u`.
+    fn control_col(&self, u: usize, i: usize) -> usize {
+        self.controls[i].at(u)
+    }
 }
 
 /// Observer of solver iterations; `false` stops the solver.
@@ -246,6 +290,95 @@ fn check_bound(
     Ok(())
 }
 
+/// Checks the static parameters and their uses; returns each parameter's bounds intersected
+/// with those of every control it supplies.
+fn parameter_bounds(problem: &Problem) -> Result<Vec<Bound>, TranscriptionError> {
+    let perr = |k: usize, reason: String| TranscriptionError::Parameter {
+        name: problem.parameters[k].name.clone(),
+        reason,
+    };
+    let mut bounds: Vec<Bound> = problem.parameters.iter().map(|p| p.bound).collect();
+    for (k, p) in problem.parameters.iter().enumerate() {
+        let b = p.bound;
+        if b.lo.is_nan() || b.hi.is_nan() || b.lo > b.hi {
+            return Err(perr(
+                k,
+                format!("bounds are inconsistent: [{}, {}]", b.lo, b.hi),
+            ));
+        }
+        if let Some(s) = p.scale {
+            let positive = s.is_finite() && s > 0.0;
+            if !positive {
+                return Err(perr(k, format!("scale {s} must be finite and positive")));
+            }
+        }
+    }
+    for ph in &problem.phases {
+        let nu = ph.model.dims().nu;
+        if ph.control_parameter.len() != nu {
+            return Err(TranscriptionError::Size {
+                phase: ph.name.clone(),
+                what: "control_parameter".into(),
+                got: ph.control_parameter.len(),
+                want: nu,
+            });
+        }
+        let cnames = ph.model.control_names();
+        for (i, cp) in ph.control_parameter.iter().enumerate() {
+            let Some(k) = *cp else { continue };
+            let Some(b) = bounds.get_mut(k) else {
+                return Err(TranscriptionError::Index(format!(
+                    "phase `{}`: control {} uses parameter {k}, but there are {} parameters",
+                    ph.name,
+                    cnames[i],
+                    problem.parameters.len()
+                )));
+            };
+            if ph.control_parameter[..i].contains(&Some(k)) {
+                return Err(perr(
+                    k,
+                    format!("supplies two controls of phase `{}`", ph.name),
+                ));
+            }
+            let cb = ph.control_bounds.get(i).copied().unwrap_or(Bound::FREE);
+            let joint = b.intersect(&cb);
+            let meet = joint.lo <= joint.hi;
+            if !meet {
+                return Err(perr(
+                    k,
+                    format!(
+                        "bounds [{}, {}] do not meet the bounds [{}, {}] of control {} of phase `{}`",
+                        b.lo, b.hi, cb.lo, cb.hi, cnames[i], ph.name
+                    ),
+                ));
+            }
+            *b = joint;
+        }
+    }
+    for (k, (p, b)) in problem.parameters.iter().zip(&bounds).enumerate() {
+        let inside = p.guess >= b.lo && p.guess <= b.hi;
+        if !inside {
+            return Err(perr(
+                k,
+                format!(
+                    "guess {} is outside its bounds [{}, {}]",
+                    p.guess, b.lo, b.hi
+                ),
+            ));
+        }
+    }
+    for t in &problem.parameter_objective {
+        let finite = t.weight.is_finite();
+        if t.parameter >= problem.parameters.len() || !finite {
+            return Err(TranscriptionError::Index(format!(
+                "objective term on parameter {} (weight {}): no such parameter or a non-finite weight",
+                t.parameter, t.weight
+            )));
+        }
+    }
+    Ok(bounds)
+}
+
 /// Linear interpolation of a guess table at time t (clamped at the ends).
 pub(crate) fn interp_rows(times: &[f64], rows: &[Vec<f64>], t: f64, out: &mut [f64]) {
     let n = times.len();
@@ -272,16 +405,18 @@ impl<'p> Transcription<'p> {
         method: Method,
         meshes: &[Mesh],
     ) -> Result<Self, TranscriptionError> {
-        Self::with_guesses(problem, method, meshes, None)
+        Self::with_guesses(problem, method, meshes, None, None)
     }
 
     /// As [`Transcription::new`], with the initial point from `guesses` (one per phase)
-    /// instead of the phases' own guesses (warm start from a previous solution).
+    /// instead of the phases' own guesses and from `parameters` (one per problem parameter)
+    /// instead of the parameters' guesses (warm start from a previous solution).
     pub fn with_guesses(
         problem: &'p Problem,
         method: Method,
         meshes: &[Mesh],
         guesses: Option<&[crate::problem::Guess]>,
+        parameters: Option<&[f64]>,
     ) -> Result<Self, TranscriptionError> {
         if meshes.len() != problem.phases.len() {
             return Err(TranscriptionError::Index(format!(
@@ -309,6 +444,25 @@ impl<'p> Transcription<'p> {
         let mut path_plans = Vec::new();
         let mut boundary = Vec::new();
         let mut linear_rows: Vec<(usize, Vec<(usize, f64)>)> = Vec::new();
+        // Static parameters: columns 0..n_p.
+        let pbounds = parameter_bounds(problem)?;
+        for (k, (par, b)) in problem.parameters.iter().zip(&pbounds).enumerate() {
+            let g = parameters
+                .and_then(|v| v.get(k))
+                .copied()
+                .unwrap_or(par.guess);
+            var_lo.push(b.lo);
+            var_hi.push(b.hi);
+            start.push(g.clamp(b.lo, b.hi));
+            x_scale.push(par.scale.unwrap_or_else(|| {
+                b.magnitude().unwrap_or(if par.guess != 0.0 {
+                    par.guess.abs()
+                } else {
+                    1.0
+                })
+            }));
+            n += 1;
+        }
         for (pi, ph) in problem.phases.iter().enumerate() {
             let d = ph.model.dims();
             let name = ph.name.as_str();
@@ -431,6 +585,18 @@ impl<'p> Transcription<'p> {
                         .unwrap_or(if cmag[i] > 0.0 { cmag[i] } else { 1.0 })
                 })
                 .collect();
+            // Control columns: the point's own block holds the controls no parameter supplies.
+            let mut nown = 0;
+            let controls: Vec<ControlCol> = (0..d.nu)
+                .map(|i| match ph.control_parameter[i] {
+                    Some(k) => ControlCol::Parameter(k),
+                    None => {
+                        nown += 1;
+                        ControlCol::Point(nown - 1)
+                    }
+                })
+                .collect();
+            let uses_parameters = nown < d.nu;
             let (specs, rows) = discretize(method, &mesh.breaks);
             let t0g = g.time_s[0];
             let tfg = *g.time_s.last().unwrap_or(&t0g);
@@ -460,13 +626,16 @@ impl<'p> Transcription<'p> {
                 let u = if sp.collocated {
                     let u = n;
                     for i in 0..d.nu {
+                        if ph.control_parameter[i].is_some() {
+                            continue;
+                        }
                         let b = ph.control_bounds[i];
                         var_lo.push(b.lo);
                         var_hi.push(b.hi);
                         start.push(ub[i].clamp(b.lo, b.hi));
                         x_scale.push(cscale[i]);
                     }
-                    n += d.nu;
+                    n += nown;
                     Some(u)
                 } else {
                     None
@@ -491,11 +660,12 @@ impl<'p> Transcription<'p> {
                 .unwrap_or(tfg.abs().max(t0g.abs()).max(1.0));
             x_scale.extend([ph.t0.magnitude().unwrap_or(tscale), tscale]);
 
-            // Local variable list of a point: x, u, t0, tf.
+            // Local variable list of a point: x, u (a parameter's column for the controls it
+            // supplies), t0, tf.
             let local = |p: &Point| -> Vec<usize> {
                 let mut v: Vec<usize> = (p.x..p.x + d.nx).collect();
                 if let Some(u) = p.u {
-                    v.extend(u..u + d.nu);
+                    v.extend(controls.iter().map(|c| c.at(u)));
                 }
                 v.push(t0);
                 v.push(tf);
@@ -546,15 +716,7 @@ impl<'p> Transcription<'p> {
                     continue;
                 }
                 p.path_row = Some(m);
-                let vars = {
-                    let mut v: Vec<usize> = (p.x..p.x + d.nx).collect();
-                    if let Some(u) = p.u {
-                        v.extend(u..u + d.nu);
-                    }
-                    v.push(t0);
-                    v.push(tf);
-                    v
-                };
+                let vars = local(p);
                 for k in 0..d.np {
                     let row = m;
                     m += 1;
@@ -576,6 +738,10 @@ impl<'p> Transcription<'p> {
                 .collect();
             for (i, rate) in ph.control_rate.iter().enumerate() {
                 let Some(rate) = rate else { continue };
+                // A parameter is constant: its rate is zero, within any limit.
+                let ControlCol::Point(o) = controls[i] else {
+                    continue;
+                };
                 for w in coll.windows(2) {
                     let (a, b) = (&points[w[0]], &points[w[1]]);
                     let (Some(ua), Some(ub)) = (a.u, b.u) else {
@@ -595,8 +761,8 @@ impl<'p> Transcription<'p> {
                         }
                         g_scale.push(cscale[i]);
                         let terms = vec![
-                            (ub + i, 1.0),
-                            (ua + i, -1.0),
+                            (ub + o, 1.0),
+                            (ua + o, -1.0),
                             (tf, sign * rate * dt),
                             (t0, -sign * rate * dt),
                         ];
@@ -678,6 +844,8 @@ impl<'p> Transcription<'p> {
                 hess_idx,
                 method,
                 mesh: mesh.clone(),
+                controls,
+                uses_parameters,
             });
         }
         // Linkages.
@@ -724,6 +892,76 @@ impl<'p> Transcription<'p> {
                 }
                 linear_rows.push((row, terms));
             }
+        }
+        // Boundary values given by parameters: x_state(t_end) − p = 0.
+        for (si, sp) in problem.state_parameters.iter().enumerate() {
+            let ph = phases.get(sp.phase).ok_or_else(|| {
+                TranscriptionError::Index(format!("state parameter {si}: no phase {}", sp.phase))
+            })?;
+            if sp.state >= ph.dims.nx || sp.parameter >= problem.parameters.len() {
+                return Err(TranscriptionError::Index(format!(
+                    "state parameter {si}: state {} or parameter {} out of range",
+                    sp.state, sp.parameter
+                )));
+            }
+            let pt = match sp.end {
+                End::Initial => &ph.points[0],
+                End::Final => &ph.points[ph.points.len() - 1],
+            };
+            let xc = pt.x + sp.state;
+            // The state's bounds at that point move onto the parameter (x = p, so p ∈ B_p ∩ B_x
+            // ⟺ p ∈ B_p, x ∈ B_x): with both kept, a value at a bound (a load equal to the tank's
+            // capacity) would be a bound and an equality on one variable — degenerate
+            // multipliers, which IPOPT converges on slowly and only to "acceptable".
+            let k = sp.parameter;
+            let joint =
+                Bound::new(var_lo[k], var_hi[k]).intersect(&Bound::new(var_lo[xc], var_hi[xc]));
+            let meet = joint.lo <= joint.hi;
+            if !meet {
+                return Err(TranscriptionError::Parameter {
+                    name: problem.parameters[k].name.clone(),
+                    reason: format!(
+                        "bounds [{}, {}] do not meet those of state {} at the {:?} end of phase `{}`: [{}, {}]",
+                        var_lo[k],
+                        var_hi[k],
+                        sp.state,
+                        sp.end,
+                        problem.phases[sp.phase].name,
+                        var_lo[xc],
+                        var_hi[xc]
+                    ),
+                });
+            }
+            let inside =
+                problem.parameters[k].guess >= joint.lo && problem.parameters[k].guess <= joint.hi;
+            if parameters.is_none() && !inside {
+                return Err(TranscriptionError::Parameter {
+                    name: problem.parameters[k].name.clone(),
+                    reason: format!(
+                        "guess {} is outside the bounds [{}, {}] of state {} at the {:?} end of phase `{}`",
+                        problem.parameters[k].guess,
+                        joint.lo,
+                        joint.hi,
+                        sp.state,
+                        sp.end,
+                        problem.phases[sp.phase].name
+                    ),
+                });
+            }
+            (var_lo[k], var_hi[k]) = (joint.lo, joint.hi);
+            (var_lo[xc], var_hi[xc]) = (f64::NEG_INFINITY, f64::INFINITY);
+            start[k] = start[k].clamp(joint.lo, joint.hi);
+            start[xc] = start[k];
+            let row = m;
+            m += 1;
+            con_lo.push(0.0);
+            con_hi.push(0.0);
+            g_scale.push(x_scale[xc]);
+            let terms = vec![(xc, 1.0), (sp.parameter, -1.0)];
+            for &(v, c) in &terms {
+                jac_const.push((jb.idx(row, v), c));
+            }
+            linear_rows.push((row, terms));
         }
         // Mayer terms.
         let mut mayer = Vec::new();
@@ -818,6 +1056,20 @@ impl<'p> Transcription<'p> {
                 .objective_scale
                 .unwrap_or(if f0.abs() > 1e-12 { f0.abs() } else { 1.0 });
         Ok(t)
+    }
+
+    /// The static parameters' values from unscaled variables `x`.
+    pub fn parameter_values(&self, x: &[f64]) -> Vec<f64> {
+        x[..self.problem.parameters.len()].to_vec()
+    }
+
+    /// Unscaled bound multipliers (objective units per variable unit) from the solver's
+    /// (scaled) ones.
+    pub fn unscaled_bound_multipliers(&self, z: &[f64]) -> Vec<f64> {
+        z.iter()
+            .zip(&self.x_scale)
+            .map(|(z, s)| z * self.f_scale / s)
+            .collect()
     }
 
     /// The objective scale: the NLP minimizes objective / scale.
@@ -930,7 +1182,13 @@ fn point_inputs(ph: &PhaseLayout, j: usize, x: &[f64], z: &mut [f64]) -> f64 {
         let d = ph.dims;
         z[..d.nx].copy_from_slice(&x[p.x..p.x + d.nx]);
         if let Some(u) = p.u {
-            z[d.nx..d.nx + d.nu].copy_from_slice(&x[u..u + d.nu]);
+            if ph.uses_parameters {
+                for i in 0..d.nu {
+                    z[d.nx + i] = x[ph.control_col(u, i)];
+                }
+            } else {
+                z[d.nx..d.nx + d.nu].copy_from_slice(&x[u..u + d.nu]);
+            }
         }
         let (t0, tf) = (x[ph.t0], x[ph.tf]);
         let t = t0 + p.spec.tau * (tf - t0);
@@ -970,6 +1228,10 @@ impl<'p> Transcription<'p> {
                     f += w * big_t * p.spec.quad * self.out[pi][j * no + ph.dims.nx + ph.dims.np];
                 }
             }
+        }
+        // Parameters occupy columns 0..n_p.
+        for t in &self.problem.parameter_objective {
+            f += t.weight * x[t.parameter];
         }
         Ok(f)
     }
@@ -1050,7 +1312,7 @@ impl<'p> Transcription<'p> {
                 b.end
             );
         }
-        format!("linear constraint row {r} (linkage, control rate or duration)")
+        format!("linear constraint row {r} (linkage, control rate, duration or state = parameter)")
     }
 
     fn fill_constraints(&self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
@@ -1127,7 +1389,9 @@ impl<'p> Transcription<'p> {
                     tr.time_s.push(t0 + p.spec.tau * (tf - t0));
                     tr.states.push(x[p.x..p.x + d.nx].to_vec());
                     if let Some(u) = p.u {
-                        last_u = x[u..u + d.nu].to_vec();
+                        for (i, v) in last_u.iter_mut().enumerate() {
+                            *v = x[ph.control_col(u, i)];
+                        }
                     }
                     // Non-collocated end point (Radau): hold the last control.
                     tr.controls.push(last_u.clone());
@@ -1220,6 +1484,9 @@ impl Nlp for Transcription<'_> {
                     grad[v] += term.weight * ge[a];
                 }
             }
+            for t in &self.problem.parameter_objective {
+                grad[t.parameter] += t.weight;
+            }
             if self.phases.iter().any(|p| p.dims.nl > 0) {
                 self.eval_points(&x, true).map_err(eval_err)?;
                 for (pi, ph) in self.phases.iter().enumerate() {
@@ -1240,7 +1507,7 @@ impl Nlp for Transcription<'_> {
                             grad[p.x + i] += q * big_t * jr[i];
                         }
                         for i in 0..d.nu {
-                            grad[u + i] += q * big_t * jr[d.nx + i];
+                            grad[ph.control_col(u, i)] += q * big_t * jr[d.nx + i];
                         }
                         let lt = jr[d.nx + d.nu];
                         let tau = p.spec.tau;

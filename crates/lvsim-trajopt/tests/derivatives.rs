@@ -73,6 +73,7 @@ fn problem() -> Problem {
         }],
         lagrange_weight: 0.3,
         control_rate: vec![Some(5.0)],
+        control_parameter: vec![None],
         guess: Guess {
             time_s: vec![0.2, 2.0],
             states: vec![vec![0.1, 0.2, 0.3], vec![10.0, 10.0, 12.0]],
@@ -93,6 +94,9 @@ fn problem() -> Problem {
             weight: 1.0,
         }],
         objective_scale: None,
+        parameters: vec![],
+        parameter_objective: vec![],
+        state_parameters: vec![],
     }
 }
 

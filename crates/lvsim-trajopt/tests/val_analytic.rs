@@ -108,6 +108,7 @@ fn brachistochrone(xf: f64, yf: f64) -> Problem {
             boundary: vec![],
             lagrange_weight: 0.0,
             control_rate: vec![None],
+            control_parameter: vec![None],
             guess: Guess {
                 time_s: vec![0.0, 2.0],
                 states: vec![vec![0.0, 0.0, 0.0], vec![xf, yf, 10.0]],
@@ -125,6 +126,9 @@ fn brachistochrone(xf: f64, yf: f64) -> Problem {
             weight: 1.0,
         }],
         objective_scale: None,
+        parameters: vec![],
+        parameter_objective: vec![],
+        state_parameters: vec![],
     }
 }
 
@@ -159,6 +163,7 @@ fn lq() -> Problem {
             boundary: vec![],
             lagrange_weight: 1.0,
             control_rate: vec![None],
+            control_parameter: vec![None],
             guess: Guess {
                 time_s: vec![0.0, 1.0],
                 states: vec![vec![1.0], vec![0.5]],
@@ -168,6 +173,9 @@ fn lq() -> Problem {
         linkages: vec![],
         mayer: vec![],
         objective_scale: Some(1.0),
+        parameters: vec![],
+        parameter_objective: vec![],
+        state_parameters: vec![],
     }
 }
 
