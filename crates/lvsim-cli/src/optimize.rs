@@ -8,7 +8,7 @@
 //! | `trajectory.csv` | one row per point of the final mesh (collocation and interval points) of every phase |
 //! | `reference.csv` | the reference for the inverse model, densely sampled at a fixed step |
 //! | `iterations.csv` | every IPOPT iteration of every mesh pass |
-//! | `summary.json` | status, objective, mesh passes, timings, final times, violations, re-simulation |
+//! | `summary.json` | status, objective, static parameters, mesh passes, timings, final times, violations, re-simulation |
 //! | `*.svg` | quick-look plots (unless `--no-plots`), drawn by [`crate::plots`] |
 //!
 //! `trajectory.csv` columns: `phase`, `time_s`, `latitude_deg`, `longitude_deg`, `altitude_m`,
@@ -18,7 +18,14 @@
 //! problem file's units (degrees where the file wrote `_deg`), then the path-constraint values
 //! as `path_<name>` (names from the model's `path_names()`, SI). Phases with different controls
 //! or path constraints share one header (the union, in order of first appearance); a phase
-//! leaves the others' cells empty.
+//! leaves the others' cells empty. A control a static parameter supplies (`fixed_controls =
+//! { throttle = "name" }`) is a `control_` column like the optimized ones, constant over
+//! the phase.
+//!
+//! `summary.json` `parameters`: per `[[parameter]]`, `name`, `value` and `unit` (the file's:
+//! `deg` for a parameter driving `_deg` controls, else SI), and IPOPT's bound multipliers
+//! `multiplier_lower`, `multiplier_upper` (≥ 0, objective units per parameter unit; non-zero
+//! only at an active bound).
 //!
 //! Every derived column comes from the model's own evaluation at the point
 //! (`ThreeDofPhase::evaluate`), the same function the optimizer saw, so the file shows what
@@ -517,6 +524,26 @@ fn summary(
         .iter()
         .map(|p| json!({"name": p.name, "t0_s": finite(p.t0), "tf_s": finite(p.tf)}))
         .collect();
+    let parameters: Vec<_> = r
+        .parameters
+        .iter()
+        .zip(&case.parameter_deg)
+        .map(|(p, &deg)| {
+            // File units: degrees for a parameter driving `_deg` controls.
+            let (f, unit) = if deg {
+                (180.0 / std::f64::consts::PI, "deg")
+            } else {
+                (1.0, "SI")
+            };
+            json!({
+                "name": p.name,
+                "value": finite(p.value * f),
+                "unit": unit,
+                "multiplier_lower": finite(p.multiplier_lower / f),
+                "multiplier_upper": finite(p.multiplier_upper / f),
+            })
+        })
+        .collect();
     let violations: Vec<_> = r
         .violations
         .iter()
@@ -547,6 +574,7 @@ fn summary(
         "converged": r.status.is_success(),
         "objective": finite(r.objective),
         "iterations": r.iterations(),
+        "parameters": parameters,
         "passes": passes,
         "optimize_s": r.total_s,
         "wall_time_s": wall_s,
@@ -747,6 +775,20 @@ pub fn run(a: &OptimizeArgs) -> Result<(), OptimizeCmdError> {
         wall,
         finals.join(", ")
     );
+    for (p, &deg) in r.parameters.iter().zip(&case.parameter_deg) {
+        let (f, unit) = if deg {
+            (180.0 / std::f64::consts::PI, " deg")
+        } else {
+            (1.0, "")
+        };
+        eprintln!(
+            "lvsim optimize: parameter {} = {:.10}{unit} (bound multipliers: lower {:.3e}, upper {:.3e})",
+            p.name,
+            p.value * f,
+            p.multiplier_lower / f,
+            p.multiplier_upper / f
+        );
+    }
     for d in resim.iter().flatten() {
         match &d.error {
             None => eprintln!(

@@ -4,8 +4,8 @@
 //! **Variables**: first the static parameters ([`crate::problem::Parameter`]), one column
 //! each; then phase by phase: at every point the states, and the controls where the point is
 //! collocated ([`crate::collocation`]) — except the controls a parameter supplies, whose
-//! input slot maps to the parameter's column at every point; then t₀ and t_f. **Constraints**, phase by
-//! phase: the defect rows (state by state), the path functions at every collocated point,
+//! input slot maps to the parameter's column at every point; then t₀ and t_f.
+//! **Constraints**, phase by phase: the defect rows (state by state), the path functions at every collocated point,
 //! control-rate limits between consecutive collocated points, the boundary conditions, the
 //! duration bound; then the linkages, then the boundary values given by parameters.
 //!
