@@ -302,3 +302,37 @@ fn infeasible_problem_exits_1_and_writes_the_summary() {
     let tf = s["phases"][0]["tf_s"].as_f64().unwrap();
     assert!(tf <= 20.0 + 1e-6, "tf {tf}");
 }
+
+/// The parameter optimum of `examples/trajopt/shuttle-glide-trim-alpha.toml` on its own 20
+/// intervals, from `lvsim-trajopt`'s `val_parameter_optimum_matches_a_1d_search` (17.16381832°,
+/// within the 2e-5° final bracket of a golden-section search over fixed-α solves); the same
+/// NLP here, so only IPOPT's tolerance separates the two.
+const GLIDE_ALPHA_DEG: f64 = 17.16381832;
+const GLIDE_ALPHA_TOL_DEG: f64 = 1e-6;
+
+#[test]
+fn static_parameter_in_summary_and_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let file = repo_root().join("examples/trajopt/shuttle-glide-trim-alpha.toml");
+    let o = optimize(&file, &out, "20", &["--no-resim"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "stderr: {stderr}");
+    assert!(stderr.contains("parameter alpha_trim = 17.16"), "{stderr}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let p = &s["parameters"][0];
+    assert_eq!(p["name"], "alpha_trim");
+    assert_eq!(p["unit"], "deg");
+    let v = p["value"].as_f64().unwrap();
+    assert!((v - GLIDE_ALPHA_DEG).abs() < GLIDE_ALPHA_TOL_DEG, "{v}");
+    // Interior optimum: both bound multipliers vanish.
+    assert!(p["multiplier_lower"].as_f64().unwrap().abs() < 1e-6);
+    assert!(p["multiplier_upper"].as_f64().unwrap().abs() < 1e-6);
+    // The trajectory carries the value as the control (and α* equals it: no wind, β = 0).
+    let (h, rows) = read_csv(&out.join("trajectory.csv"));
+    for name in ["control_alpha_deg", "alpha_deg"] {
+        let a = num(&rows, col(&h, name));
+        assert!(a.iter().all(|x| (x - v).abs() < 1e-9), "{name}: {a:?}");
+    }
+}

@@ -399,6 +399,38 @@ fn val_parameter_optimum_matches_a_1d_search() {
     assert!(r.parameters[0].multiplier_upper.abs() < 1e-6);
 }
 
+/// Mesh refinement warm-starts the parameter from the previous pass. LGR K = 4 refined to
+/// 1e-9 against HS on 80 intervals: HS on 20 intervals is 5.4e-4° off the refined α*
+/// (measured), so at order 4 HS 80 is ~2e-6° off; the bound leaves a factor 50.
+const REFINED_ALPHA_TOL_DEG: f64 = 1e-4;
+
+#[test]
+fn val_parameter_survives_mesh_refinement() {
+    let mut case =
+        load_problem(&write("refine.toml", &example_text())).unwrap_or_else(|e| panic!("{e}"));
+    case.options.intervals = vec![80];
+    let hs = optimize(&case.problem, &case.options, None).expect("optimize");
+    case.options.method = Method::Radau { degree: 4 };
+    case.options.intervals = vec![4];
+    case.options.refine_tolerance = Some(1e-9);
+    let r = optimize(&case.problem, &case.options, None).expect("optimize");
+    assert!(r.status.is_success(), "{:?}", r.status);
+    let (a_hs, a_lgr) = (
+        hs.parameters[0].value.to_degrees(),
+        r.parameters[0].value.to_degrees(),
+    );
+    eprintln!(
+        "refined LGR: α* = {a_lgr:.8}° (HS 80: {a_hs:.8}°, Δ {:.2e}°), passes {:?}",
+        a_lgr - a_hs,
+        r.passes
+            .iter()
+            .map(|p| (p.intervals.clone(), p.iterations))
+            .collect::<Vec<_>>()
+    );
+    assert!(r.passes.len() > 1, "no refinement happened");
+    assert!((a_lgr - a_hs).abs() < REFINED_ALPHA_TOL_DEG);
+}
+
 // ---------------------------------------------------------------------------------------
 // A parameter as a boundary value: the second stage's propellant load.
 
