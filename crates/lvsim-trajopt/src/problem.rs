@@ -137,8 +137,9 @@ pub struct Phase {
     /// Per control: the index of the [`Problem::parameters`] entry that supplies it (a
     /// control constant over the phase, shared with every other use of that parameter), or
     /// `None` for a control free at every point. The parameter's bounds are intersected with
-    /// the control's `control_bounds`; the guess's control values are not used for it.
-    /// One parameter drives at most one control of a phase.
+    /// the control's `control_bounds`; the guess's control values and its `control_rate` are
+    /// not used for it (a constant has zero rate). One parameter drives at most one control
+    /// of a phase.
     pub control_parameter: Vec<Option<usize>>,
     /// Initial guess.
     pub guess: Guess,
