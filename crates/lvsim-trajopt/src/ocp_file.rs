@@ -71,10 +71,11 @@
 //! uses must agree. An `[[objective]]` with `parameter` and `weight` (nothing else) adds
 //! `weight · value` in that unit. `initial.propellant_kg = "name"` makes the burning tank's
 //! load at the phase start equal to the parameter (kg; a linear row x₆(t₀) = p; not for a
-//! tank that burns on from the previous phase). The optimal values (with their bound multipliers) are in
-//! `OptimizationResult::parameters`; the trajectory carries the value as the control. A
-//! parameter that no `fixed_controls` and no objective names, an unknown parameter name, lo
-//! > hi, NaN and a guess outside the bounds are errors naming the key.
+//! tank that burns on from the previous phase). The optimal values (with their bound
+//! multipliers) are in `OptimizationResult::parameters`; the trajectory carries the value as
+//! the control. A parameter nothing uses (no `fixed_controls`, `initial` or objective entry),
+//! an unknown parameter name, lower above upper bound, NaN and a guess outside the bounds are
+//! errors naming the key.
 //!
 //! Quantities (`initial`, `final`, `path`, `objective`): altitude_m, latitude_deg,
 //! longitude_deg, speed_m_s, flight_path_deg, heading_deg, mass_kg, propellant_kg, radius_m,
@@ -1193,7 +1194,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             c.push(
                 format!("parameter[{k}]"),
                 format!(
-                    "{:?} is used by no phase's fixed_controls and no objective",
+                    "{:?} is used by no phase (fixed_controls, initial) and no objective",
                     spec.parameter[k].name
                 ),
             );
