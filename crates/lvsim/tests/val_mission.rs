@@ -117,6 +117,103 @@ fn val_six_dof_with_attitude_hold_reproduces_three_dof_ascent() {
     assert!((v3 - v6).abs() < DOF_SPEED_TOL_M_S);
 }
 
+/// 3-DOF ↔ 6-DOF consistency on the winged-cone glide (Mach 8 → 2, 750 s): the 6-DOF model
+/// holding the 3-DOF's α = 6° (β = μ = 0) by its attitude hold on aerodynamic angles (ideal
+/// moment, ωₙ = 40 rad/s) lags the turning flight path by sin⁻¹(2q/ωₙ) (≤ 0.02° at the
+/// phugoid's |q| ≤ 0.4°/s), which changes the lift by ~0.3 % at times; the damping derivatives
+/// act on moments only, which the hold cancels. The difference scales with the lag — measured
+/// max over the same-time rows: 281 m / 6.8 m/s / 0.51° (γ) at ωₙ = 10, 71 m / 1.69 m/s /
+/// 0.13° at 40, 17.8 m / 0.43 m/s / 0.033° at 160 rad/s; the Mach-2 event 1.53 / 0.385 /
+/// 0.096 s earlier — so the 6-DOF converges to the 3-DOF as 1/ωₙ. Bounds: the ωₙ = 40
+/// figures with margin.
+const GLIDE_ALTITUDE_TOL_M: f64 = 100.0;
+/// Speed agreement (m/s), see [`GLIDE_ALTITUDE_TOL_M`].
+const GLIDE_SPEED_TOL_M_S: f64 = 2.5;
+/// Mach-2 event time agreement (s), see [`GLIDE_ALTITUDE_TOL_M`].
+const GLIDE_EVENT_TOL_S: f64 = 0.6;
+/// The flown α after the first second: within the lag 2q/ωₙ ≤ 0.02° of the command (measured
+/// 0.0206°); bound 0.03°.
+const GLIDE_ALPHA_TOL_DEG: f64 = 0.03;
+
+#[test]
+fn val_six_dof_holding_alpha_reproduces_three_dof_glide() {
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/winged-cone-glide.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let atol = "atol = { position_m = 1e-3, velocity_m_s = 1e-6, mass_kg = 1e-3 }";
+    assert!(text.contains(atol) && text.contains("dof = 3"));
+    let six = text
+        .replace("dof = 3", "dof = 6")
+        .replace(
+            "vehicle = \"vehicles/",
+            &format!(
+                "vehicle = \"{}/",
+                path.parent().unwrap().join("vehicles").display()
+            ),
+        )
+        .replace(
+            atol,
+            "atol = { position_m = 1e-3, velocity_m_s = 1e-6, quaternion = 1e-9, rate_rad_s = 1e-9, mass_kg = 1e-3 }",
+        );
+    let dir = std::env::temp_dir().join(format!("lvsim-6dof-glide-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p6 = dir.join("six.toml");
+    std::fs::write(&p6, six).unwrap();
+    let r6 = run(&load_case(&p6).unwrap());
+    let r3 = run(&load_case(&path).unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
+    let stop = Status::Stopped {
+        event: "Mach 2".into(),
+    };
+    assert_eq!(r3.status, stop);
+    assert_eq!(r6.status, stop);
+    let (t3, t6) = (r3.t_final, r6.t_final);
+    // Rows at the same times (the output grid, 1 s) up to the earlier event.
+    let (time3, time6) = (r3.column("time_s").unwrap(), r6.column("time_s").unwrap());
+    let (h3, h6) = (
+        r3.column("altitude_m").unwrap(),
+        r6.column("altitude_m").unwrap(),
+    );
+    let (v3, v6) = (
+        r3.column("speed_m_s").unwrap(),
+        r6.column("speed_m_s").unwrap(),
+    );
+    let (g3, g6) = (
+        r3.column("flight_path_angle_deg").unwrap(),
+        r6.column("flight_path_angle_deg").unwrap(),
+    );
+    let (mut dh, mut dv, mut dg) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let mut worst_at = 0.0;
+    let n = time3.len().min(time6.len()) - 1;
+    for (k, t) in time3.iter().enumerate().take(n) {
+        assert_eq!(*t, time6[k]);
+        if (h6[k] - h3[k]).abs() > dh {
+            worst_at = *t;
+        }
+        dh = dh.max((h6[k] - h3[k]).abs());
+        dv = dv.max((v6[k] - v3[k]).abs());
+        dg = dg.max((g6[k] - g3[k]).abs());
+    }
+    let alpha = r6.column("alpha_deg").unwrap();
+    let q = r6.column("q_deg_s").unwrap();
+    let worst_alpha = alpha
+        .iter()
+        .zip(&time6)
+        .filter(|(_, t)| **t >= 1.0)
+        .map(|(a, _)| (a - 6.0).abs())
+        .fold(0.0, f64::max);
+    let worst_q = q.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    println!(
+        "glide to Mach 2: event at 3-DOF {t3:.3} s, 6-DOF {t6:.3} s; same-time rows: \
+         |Δh| ≤ {dh:.3} m (at {worst_at} s), |ΔV| ≤ {dv:.4} m/s, |Δγ| ≤ {dg:.2e}°; \
+         6-DOF |α − 6°| ≤ {worst_alpha:.2e}° after 1 s, |q| ≤ {worst_q:.3}°/s"
+    );
+    assert!((t3 - t6).abs() < GLIDE_EVENT_TOL_S);
+    assert!(dh < GLIDE_ALTITUDE_TOL_M);
+    assert!(dv < GLIDE_SPEED_TOL_M_S);
+    assert!(worst_alpha < GLIDE_ALPHA_TOL_DEG);
+}
+
 #[test]
 fn tank_signals_follow_the_propellant() {
     let path =

@@ -33,15 +33,17 @@
 //! aero_stage = "sphere"                     # whose aerodynamics apply, or "none"; required when a stage has aerodynamics
 //! burning_tank = "first.propellant"         # optional: the tank feeding the engines
 //! integrator = { method = "rk4", step_s = 0.01 }
-//! # attitude_hold = "tvc"                   # 6-DOF hold of roll/pitch/yaw_deg: ideal_moment (default) | tvc | rcs
+//! # attitude_hold = "tvc"                   # 6-DOF hold of roll/pitch/yaw_deg or alpha/beta/mu_deg:
+//! #                                         # ideal_moment (default) | tvc | rcs
 //! # integrator = { method = "abm4", step_s = 0.01 }   # or "ab4": fixed-step Adams, RK4 start
 //! # integrator = { method = "dopri5", rtol = 1e-10, atol = 1e-8, max_step_s = 1.0 }   # or dop853
 //! # atol per state group: atol = { position_m = 1e-3, velocity_m_s = 1e-6, quaternion = 1e-10,
 //! #                                rate_rad_s = 1e-10, mass_kg = 1e-3 }  (quaternion, rate: 6-DOF)
 //! controls = { throttle = 1.0, alpha_deg = { time_s = [0, 10], value = [0, 5] } }  # optional
-//! # controls keys: throttle, alpha_deg, beta_deg, mu_deg (3-DOF) | roll_deg, pitch_deg, yaw_deg
-//! # (3-DOF imposed, 6-DOF attitude hold), gimbal_pitch_deg, gimbal_yaw_deg,
-//! # deflection_deg = { elevon_left = 2.0, ... }, moment_x_Nm / moment_y_Nm / moment_z_Nm (6-DOF),
+//! # controls keys: throttle, alpha_deg, beta_deg, mu_deg | roll_deg, pitch_deg, yaw_deg (one
+//! # set or the other; 3-DOF imposed, 6-DOF attitude hold; of a set, unspecified angles are 0),
+//! # gimbal_pitch_deg, gimbal_yaw_deg, deflection_deg = { elevon_left = 2.0, ... },
+//! # moment_x_Nm / moment_y_Nm / moment_z_Nm (6-DOF),
 //! # rcs_duty = { "thruster name" = 0.5, ... } (duty cycle in [0, 1]);
 //! # each a number or a table held constant outside its range: { time_s = [...], value = [...] }
 //! # (phase time), or against mission_time_s, altitude_m, speed_m_s or mach instead of time_s
@@ -816,6 +818,7 @@ fn build_phase(
         },
         rcs_duty: Vec::new(),
         custom: None,
+        hold_aero_angles: false,
     };
     let mut controls = controls;
     if dof == 3
@@ -917,6 +920,15 @@ fn build_phase(
             schedule(c, &format!("{key}.controls.pitch_deg"), &cs.pitch_deg, d),
             schedule(c, &format!("{key}.controls.yaw_deg"), &cs.yaw_deg, d),
         ]);
+    }
+    // 6-DOF: alpha/beta/mu_deg are the attitude hold's target (unspecified ones 0).
+    controls.hold_aero_angles = dof == 6 && aero_given && !euler_given;
+    if p.attitude_hold.is_some() && (dof != 6 || !(euler_given || aero_given)) {
+        c.push(
+            format!("{key}.attitude_hold"),
+            "the attitude hold acts in 6-DOF on a commanded attitude: give roll/pitch/yaw_deg \
+             or alpha/beta/mu_deg in controls (dof = 6)",
+        );
     }
     if p.end.is_empty() || p.end.len() > MAX_EVENTS - 1 {
         c.push(

@@ -47,11 +47,17 @@
 //! force of the CG's motion within the body (eq. 22a's F_C2) does not appear. Quaternion
 //! kinematics `q̇ = ½ q ⊗ ω_BN` with ω_BN^B = ω_BI^B − T_BN ω_NI^N (DESIGN.md note on eq. 21).
 //!
-//! **Attitude hold (6-DOF)**, when the controls command 3-2-1 Euler angles: a critically damped
-//! law on the error rotation, ω̇_cmd = ωₙ² φ − 2ωₙ ω_BN, delivered by an ideal body moment
-//! ([`AttitudeHold::IdealMoment`], ωₙ = [`ATTITUDE_HOLD_OMEGA_RAD_S`]), by gimballing the
-//! engines ([`AttitudeHold::Tvc`]) or by RCS thrusters ([`AttitudeHold::Rcs`]: the simulator
-//! allocates [`SixDof::hold_moment_request`] to duty cycles once per step).
+//! **Attitude hold (6-DOF)**, when the controls command an attitude T_BN,cmd: 3-2-1 Euler
+//! angles relative to NED (`Controls::euler`), or aerodynamic angles (`hold_aero_angles`):
+//! T_BN,cmd = T_BK̄(α, β) · T_K̄K(μ) · T_KN(χ_a, γ_a) (eqs. 7–8) of the current air-relative
+//! velocity, by the function the 3-DOF's attitude comes from ([`t_bn_from_flight_angles`]);
+//! an error below [`AERO_HOLD_MIN_AIRSPEED_M_S`], where the flight path is undefined. Either
+//! way a critically damped law on the error rotation, ω̇_cmd = ωₙ² φ − 2ωₙ ω_BN, and the
+//! moment that makes eq. 22b deliver it, M_req = I ω̇_cmd + ω × Iω + İω − M_C2 (eqs. 22b, 24),
+//! delivered by an ideal body moment ([`AttitudeHold::IdealMoment`],
+//! ωₙ = [`ATTITUDE_HOLD_OMEGA_RAD_S`]), by gimballing the engines ([`AttitudeHold::Tvc`]), by
+//! RCS thrusters ([`AttitudeHold::Rcs`]: the simulator allocates
+//! [`SixDof::hold_moment_request`] to duty cycles once per step).
 //!
 //! **Cost.** [`SixDof::evaluate`] fills the whole [`Evaluation`] (outputs); the integrator
 //! calls [`SixDof::evaluate_rates`] / [`ThreeDof::evaluate_rates`], which return bitwise the
@@ -130,17 +136,29 @@ pub enum DynamicsError {
         "commanded thrust axis (length {0}) is zero, not finite or parallel to the Earth's axis"
     )]
     ThrustAxis(f64),
+    /// The attitude hold on aerodynamic angles needs the direction of the air-relative
+    /// velocity (the flight path χ_a, γ_a of eqs. 7–8), which is undefined at (near) zero
+    /// air-relative speed.
+    #[error(
+        "attitude hold on alpha/beta/mu: the air-relative flight path is undefined at an \
+         air-relative speed of {0} m/s (below {AERO_HOLD_MIN_AIRSPEED_M_S} m/s)"
+    )]
+    FlightPathUndefined(f64),
+    /// The controls ask the 6-DOF attitude hold to track both Euler angles and aerodynamic
+    /// angles (`Controls::euler` and `Controls::hold_aero_angles`).
+    #[error("attitude hold: both Euler angles and aerodynamic angles commanded; give one")]
+    HoldTargetAmbiguous,
 }
 
 /// Commands to a flying body at one instant. Unused fields are ignored by the model that does
-/// not need them (α, β, μ only in 3-DOF).
+/// not need them (α, β, μ: 3-DOF, and 6-DOF with `hold_aero_angles`).
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct Controls<S: Scalar = f64> {
-    /// Angle of attack α (rad), 3-DOF attitude.
+    /// Angle of attack α (rad): 3-DOF attitude, 6-DOF hold target with `hold_aero_angles`.
     pub alpha: S,
-    /// Sideslip β (rad), 3-DOF attitude.
+    /// Sideslip β (rad): 3-DOF attitude, 6-DOF hold target with `hold_aero_angles`.
     pub beta: S,
-    /// Bank μ (rad), 3-DOF attitude.
+    /// Bank μ (rad): 3-DOF attitude, 6-DOF hold target with `hold_aero_angles`.
     pub mu: S,
     /// Throttle of the burning engines (fraction); 0 = off.
     pub throttle: S,
@@ -163,7 +181,15 @@ pub struct Controls<S: Scalar = f64> {
     /// inertial thrust direction). The roll about the axis is fixed by keeping the body y axis
     /// perpendicular to the Earth's axis ([`t_bn_from_thrust_axis`]).
     pub thrust_axis_i: Option<Vec3<Eci, S>>,
-    /// How the 6-DOF attitude hold acts (ignored in 3-DOF and without `euler`).
+    /// 6-DOF: the attitude hold tracks the aerodynamic angles (α, β, μ) instead of `euler`:
+    /// the target is T_BN,cmd = T_BK̄(α, β) · T_K̄K(μ) · T_KN(χ_a, γ_a) (eqs. 7–8) from the
+    /// current air-relative velocity, the 3-DOF's attitude (`t_bn_from_flight_angles`). An
+    /// error with `euler` as well ([`DynamicsError::HoldTargetAmbiguous`]) and at an
+    /// air-relative speed below [`AERO_HOLD_MIN_AIRSPEED_M_S`]
+    /// ([`DynamicsError::FlightPathUndefined`]). Ignored by the 3-DOF, which imposes (α, β, μ)
+    /// whenever `euler` and `thrust_axis_i` are `None`.
+    pub hold_aero_angles: bool,
+    /// How the 6-DOF attitude hold acts (ignored in 3-DOF and without a hold target).
     pub hold: AttitudeHold,
     /// RCS duty cycles in [0, 1] of the attached stages' thrusters, in stage then thruster
     /// order (at most [`MAX_RCS_THRUSTERS`]).
@@ -205,6 +231,7 @@ impl<S: Scalar> Controls<S> {
             moment_b: Vec3::zeros(),
             euler: None,
             thrust_axis_i: None,
+            hold_aero_angles: false,
             hold: AttitudeHold::IdealMoment,
             gust_n: Vec3::zeros(),
             rcs_duty: [z; MAX_RCS_THRUSTERS],
@@ -790,6 +817,79 @@ pub const TVC_HOLD_OMEGA_RAD_S: f64 = 2.0;
 /// bandwidth must stay well below 1/step (ωₙ h = 0.04 at 0.02 s).
 pub const RCS_HOLD_OMEGA_RAD_S: f64 = 2.0;
 
+/// Smallest air-relative speed (m/s) at which the attitude hold on aerodynamic angles takes
+/// its target from the air-relative flight path: below it the direction of v_air, and so the
+/// target attitude, is set by round-off and the wind model rather than by the flight (the
+/// flight path turns at ~g/V, beyond 1e4 rad/s), and the hold is an error
+/// ([`DynamicsError::FlightPathUndefined`]) rather than a silent convention.
+pub const AERO_HOLD_MIN_AIRSPEED_M_S: f64 = 1e-3;
+
+/// The natural frequency of the hold through `hold` (rad/s).
+fn hold_omega(hold: AttitudeHold) -> f64 {
+    match hold {
+        AttitudeHold::IdealMoment => ATTITUDE_HOLD_OMEGA_RAD_S,
+        AttitudeHold::Tvc => TVC_HOLD_OMEGA_RAD_S,
+        AttitudeHold::Rcs => RCS_HOLD_OMEGA_RAD_S,
+    }
+}
+
+/// The attitude T_BN,cmd the 6-DOF hold tracks, `None` without one: `controls.euler`, or with
+/// `controls.hold_aero_angles` T_BK̄(α, β) · T_K̄K(μ) · T_KN(χ_a, γ_a) (eqs. 7–8) of the
+/// air-relative velocity `v_n − wind_n` — the function and inputs the 3-DOF's attitude uses
+/// ([`t_bn_from_flight_angles`]). Errors: both targets given; an air-relative speed below
+/// [`AERO_HOLD_MIN_AIRSPEED_M_S`] (the 3-DOF instead takes the `atan2` convention χ = γ = 0
+/// there, harmless for an attitude imposed for an instant, not for one a hold steers to).
+/// At γ_a = ±90° χ_a is the `atan2` value (as in the 3-DOF; see `kinematics::angles`).
+#[inline]
+fn hold_target<S: Scalar>(
+    controls: &Controls<S>,
+    v_n: &Vec3<Ned, S>,
+    wind_n: &Vec3<Ned, S>,
+) -> Result<Option<Rotation<Ned, Body, S>>, DynamicsError> {
+    match (&controls.euler, controls.hold_aero_angles) {
+        (None, false) => Ok(None),
+        (Some(e), false) => Ok(Some(e.to_rotation())),
+        (None, true) => {
+            let fa = FlightPathAngles::from_v_ned(&(*v_n - *wind_n));
+            let v = fa.speed.value();
+            // NaN is an error too.
+            if v.is_nan() || v < AERO_HOLD_MIN_AIRSPEED_M_S {
+                return Err(DynamicsError::FlightPathUndefined(v));
+            }
+            Ok(Some(t_bn_from_flight_angles(
+                fa.chi,
+                fa.gamma,
+                controls.mu,
+                controls.alpha,
+                controls.beta,
+            )))
+        }
+        (Some(_), true) => Err(DynamicsError::HoldTargetAmbiguous),
+    }
+}
+
+/// The hold law: the commanded angular acceleration (rad/s², in B) that tracks `target`
+/// critically damped at natural frequency `wn`. The error rotation
+/// R = T_BN,cmd · T_BNᵀ ≈ I − [φ×] (passive) says the body must turn by φ (in B), so
+/// ω̇_cmd = ωₙ² φ − 2ωₙ ω_BN, with ω_BN = ω_BI − T_BN ω_NI (eq. 21's rates relative to N).
+#[inline]
+fn hold_law<S: Scalar>(
+    target: &Rotation<Ned, Body, S>,
+    t_bn: &Rotation<Ned, Body, S>,
+    w_bn: &Vec3<Body, S>,
+    wn: f64,
+) -> Vec3<Body, S> {
+    let r = *target.matrix() * t_bn.matrix().transpose();
+    let h = S::c(0.5);
+    let phi = Vec3::<Body, S>::new(
+        (r[(1, 2)] - r[(2, 1)]) * h,
+        (r[(2, 0)] - r[(0, 2)]) * h,
+        (r[(0, 1)] - r[(1, 0)]) * h,
+    );
+    let wn = S::c(wn);
+    phi * (wn * wn) - *w_bn * (wn * S::c(2.0))
+}
+
 /// ω_NI^N at the evaluated state.
 fn omega_ni_ned_now<S: Scalar>(
     env: &Environment,
@@ -880,23 +980,14 @@ impl SixDof {
             &w_bi,
         )?;
         // The attitude hold's commanded angular acceleration (critically damped tracking of the
-        // commanded T_BN, natural frequency ATTITUDE_HOLD_OMEGA_RAD_S). Error rotation
-        // R = T_BN,cmd · T_BNᵀ ≈ I − [φ×] (passive), so the body must turn by φ (in B).
-        let hold_accel = controls.euler.as_ref().map(|target| {
-            let r = *target.to_rotation().matrix() * t_bn.matrix().transpose();
-            let h = S::c(0.5);
-            let phi = Vec3::<Body, S>::new(
-                (r[(1, 2)] - r[(2, 1)]) * h,
-                (r[(2, 0)] - r[(0, 2)]) * h,
-                (r[(0, 1)] - r[(1, 0)]) * h,
-            );
-            let wn = S::c(match controls.hold {
-                AttitudeHold::IdealMoment => ATTITUDE_HOLD_OMEGA_RAD_S,
-                AttitudeHold::Tvc => TVC_HOLD_OMEGA_RAD_S,
-                AttitudeHold::Rcs => RCS_HOLD_OMEGA_RAD_S,
-            });
-            let w_bn_now = w_bi - t_bn * fr.w_ni;
-            phi * (wn * wn) - w_bn_now * (wn * S::c(2.0))
+        // commanded T_BN: Euler angles, or (α, β, μ) on the air-relative flight path).
+        let hold_accel = hold_target(controls, &v_n, &s.wind_n)?.map(|target| {
+            hold_law(
+                &target,
+                &t_bn,
+                &(w_bi - t_bn * fr.w_ni),
+                hold_omega(controls.hold),
+            )
         });
         let inertia0 = props.inertia_cg.0;
         let i_dot0 = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
@@ -1015,10 +1106,10 @@ impl SixDof {
     /// The body moment about the CG (N·m), beyond every other source (aerodynamics, thrust,
     /// `controls.moment_b`, RCS duty cycles already commanded are left out), that makes
     /// eq. 22b give exactly the attitude hold's commanded angular acceleration for the
-    /// commanded attitude `controls.euler` (critically damped, natural frequency by
-    /// `controls.hold`); `None` without a commanded attitude. `I (ω̇_hold − ω̇_free)` with
-    /// ω̇_hold the hold law's acceleration and ω̇_free that of eq. 22b without any hold and
-    /// without RCS (so it is what an RCS allocation must deliver).
+    /// commanded attitude (`controls.euler` or, with `hold_aero_angles`, (α, β, μ); critically
+    /// damped, natural frequency by `controls.hold`); `None` without a commanded attitude.
+    /// `I (ω̇_hold − ω̇_free)` with ω̇_hold the hold law's acceleration and ω̇_free that of
+    /// eq. 22b without any hold and without RCS (so it is what an RCS allocation must deliver).
     ///
     /// # Errors
     /// Those of [`SixDof::evaluate`].
@@ -1028,13 +1119,14 @@ impl SixDof {
         x: &SVector<f64, 14>,
         controls: &Controls<f64>,
     ) -> Result<Option<Vec3<Body>>, DynamicsError> {
-        if controls.euler.is_none() {
+        if controls.euler.is_none() && !controls.hold_aero_angles {
             return Ok(None);
         }
         let accel = self.hold_acceleration(t, x, controls)?;
         let mut c = *controls;
         c.rcs_duty = [0.0; MAX_RCS_THRUSTERS];
         c.euler = None;
+        c.hold_aero_angles = false;
         let (d_free, _) = self.evaluate_rates(t, x, &c)?;
         let inertia = self.body.mass_properties(x[13])?.inertia_cg.0;
         let dw = nalgebra::Vector3::new(
@@ -1053,9 +1145,6 @@ impl SixDof {
         x: &SVector<f64, 14>,
         controls: &Controls<f64>,
     ) -> Result<Vec3<Body>, DynamicsError> {
-        let Some(target) = controls.euler else {
-            return Ok(Vec3::zeros());
-        };
         let r_e = Vec3::<Ecef>::new(x[0], x[1], x[2]);
         let v_n = Vec3::<Ned>::new(x[3], x[4], x[5]);
         let q = Quat::<Ned, Body>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
@@ -1064,20 +1153,16 @@ impl SixDof {
         let s = self
             .env
             .evaluate_for_rates(t, &r_e, None, &controls.gust_n)?;
-        let fr = frame_rates(&self.env, &s.fix, &v_n);
-        let r = *target.to_rotation().matrix() * t_bn.matrix().transpose();
-        let phi = Vec3::<Body>::new(
-            (r[(1, 2)] - r[(2, 1)]) * 0.5,
-            (r[(2, 0)] - r[(0, 2)]) * 0.5,
-            (r[(0, 1)] - r[(1, 0)]) * 0.5,
-        );
-        let wn = match controls.hold {
-            AttitudeHold::IdealMoment => ATTITUDE_HOLD_OMEGA_RAD_S,
-            AttitudeHold::Tvc => TVC_HOLD_OMEGA_RAD_S,
-            AttitudeHold::Rcs => RCS_HOLD_OMEGA_RAD_S,
+        let Some(target) = hold_target(controls, &v_n, &s.wind_n)? else {
+            return Ok(Vec3::zeros());
         };
-        let w_bn_now = w_bi - t_bn * fr.w_ni;
-        Ok(phi * (wn * wn) - w_bn_now * (wn * 2.0))
+        let fr = frame_rates(&self.env, &s.fix, &v_n);
+        Ok(hold_law(
+            &target,
+            &t_bn,
+            &(w_bi - t_bn * fr.w_ni),
+            hold_omega(controls.hold),
+        ))
     }
 
     /// İ about the CG at `m_prop` for a propellant rate `m_prop_rate` (kg/s), by forward

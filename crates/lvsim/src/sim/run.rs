@@ -145,8 +145,10 @@ pub struct ControlLaw {
     pub moment_b: [Schedule; 3],
     /// A user closure refining the scheduled controls (API only; case files use schedules).
     pub custom: Option<CustomLaw>,
-    /// The 6-DOF attitude hold's actuator (with `euler`).
+    /// The 6-DOF attitude hold's actuator (with `euler` or `hold_aero_angles`).
     pub hold: super::dynamics::AttitudeHold,
+    /// 6-DOF: the attitude hold tracks `alpha`, `beta`, `mu` (`Controls::hold_aero_angles`).
+    pub hold_aero_angles: bool,
 }
 
 /// The bit of a schedule input in the mask of inputs a control law needs.
@@ -170,6 +172,7 @@ impl ControlLaw {
             moment_b: [z(), z(), z()],
             custom: None,
             hold: super::dynamics::AttitudeHold::IdealMoment,
+            hold_aero_angles: false,
         }
     }
 
@@ -271,6 +274,7 @@ impl ControlLaw {
             }
         }
         c.hold = self.hold;
+        c.hold_aero_angles = self.hold_aero_angles;
         if let Some(CustomLaw(f)) = &self.custom {
             f(inputs, &mut c);
         }
