@@ -34,7 +34,7 @@
 //! burning_tank = "first.propellant"         # optional: the tank feeding the engines
 //! integrator = { method = "rk4", step_s = 0.01 }
 //! # attitude_hold = "tvc"                   # 6-DOF hold of roll/pitch/yaw_deg or alpha/beta/mu_deg:
-//! #                                         # ideal_moment (default) | tvc | rcs
+//! #                                         # ideal_moment (default) | tvc | rcs | surfaces
 //! # integrator = { method = "abm4", step_s = 0.01 }   # or "ab4": fixed-step Adams, RK4 start
 //! # integrator = { method = "dopri5", rtol = 1e-10, atol = 1e-8, max_step_s = 1.0 }   # or dop853
 //! # atol per state group: atol = { position_m = 1e-3, velocity_m_s = 1e-6, quaternion = 1e-10,
@@ -42,8 +42,9 @@
 //! controls = { throttle = 1.0, alpha_deg = { time_s = [0, 10], value = [0, 5] } }  # optional
 //! # controls keys: throttle, alpha_deg, beta_deg, mu_deg | roll_deg, pitch_deg, yaw_deg (one
 //! # set or the other; 3-DOF imposed, 6-DOF attitude hold; of a set, unspecified angles are 0),
-//! # gimbal_pitch_deg, gimbal_yaw_deg, deflection_deg = { elevon_left = 2.0, ... },
-//! # moment_x_Nm / moment_y_Nm / moment_z_Nm (6-DOF),
+//! # gimbal_pitch_deg, gimbal_yaw_deg, deflection_deg = { elevon_left = 2.0, ... } (with
+//! # attitude_hold = "surfaces": the trim the hold deflects about), moment_x_Nm / moment_y_Nm /
+//! # moment_z_Nm (6-DOF),
 //! # rcs_duty = { "thruster name" = 0.5, ... } (duty cycle in [0, 1]);
 //! # each a number or a table held constant outside its range: { time_s = [...], value = [...] }
 //! # (phase time), or against mission_time_s, altitude_m, speed_m_s or mach instead of time_s
@@ -808,10 +809,24 @@ fn build_phase(
                 }
                 crate::sim::dynamics::AttitudeHold::Rcs
             }
+            Some("surfaces") => {
+                let has_surfaces = aero_stage.and_then(|k| stages.get(k)).is_some_and(|s| {
+                    matches!(&s.aero, Some(crate::vehicle::aero::AeroModel::BuildUp(db))
+                        if !db.surfaces.is_empty())
+                });
+                if !has_surfaces {
+                    c.push(
+                        format!("{key}.attitude_hold"),
+                        "\"surfaces\" needs an aerodynamic stage (aero_stage) whose aero file \
+                         has control surfaces ([[aero.surface]])",
+                    );
+                }
+                crate::sim::dynamics::AttitudeHold::Surfaces
+            }
             Some(o) => {
                 c.push(
                     format!("{key}.attitude_hold"),
-                    format!("{o:?}: expected ideal_moment, tvc or rcs"),
+                    format!("{o:?}: expected ideal_moment, tvc, rcs or surfaces"),
                 );
                 crate::sim::dynamics::AttitudeHold::IdealMoment
             }

@@ -57,7 +57,15 @@
 //! delivered by an ideal body moment ([`AttitudeHold::IdealMoment`],
 //! ωₙ = [`ATTITUDE_HOLD_OMEGA_RAD_S`]), by gimballing the engines ([`AttitudeHold::Tvc`]), by
 //! RCS thrusters ([`AttitudeHold::Rcs`]: the simulator allocates
-//! [`SixDof::hold_moment_request`] to duty cycles once per step).
+//! [`SixDof::hold_moment_request`] to duty cycles once per step) or by the aerodynamic stage's
+//! control surfaces ([`AttitudeHold::Surfaces`], ωₙ = [`SURFACE_HOLD_OMEGA_RAD_S`]): in every
+//! evaluation the moment still missing at the scheduled deflections is allocated by a
+//! weighted pseudo-inverse of the exact effectiveness B = ∂M_A/∂δ (eqs. 33, 35, from one
+//! dual-number evaluation of the database at the real parts, constant like İ), redistributed
+//! at the surfaces' stops ([`surface_allocation`]), and the forces are evaluated again with
+//! the steered deflections ([`SixDof::hold_deflections`] gives them to the outputs). TVC and
+//! surfaces deliver what they can: a moment beyond the gimbal or surface travel, or on an
+//! axis no surface reaches, is not made up (TVC's roll channel is an ideal moment).
 //!
 //! **Cost.** [`SixDof::evaluate`] fills the whole [`Evaluation`] (outputs); the integrator
 //! calls [`SixDof::evaluate_rates`] / [`ThreeDof::evaluate_rates`], which return bitwise the
@@ -81,7 +89,7 @@ use crate::kinematics::rates::omega_ni_ned;
 use crate::kinematics::transforms::t_bn_from_flight_angles;
 use crate::math::frames::{Body, Ecef, Eci, Ned};
 use crate::math::{Quat, Rotation, Scalar, Vec3};
-use crate::vehicle::aero::{AeroInput, AeroModelError, MAX_SURFACES};
+use crate::vehicle::aero::{AeroDatabase, AeroInput, AeroModel, AeroModelError, MAX_SURFACES};
 use crate::vehicle::file::Stage;
 use crate::vehicle::mass::{MassProperties, mass_rates};
 use crate::vehicle::propulsion::EngineCommand;
@@ -214,6 +222,13 @@ pub enum AttitudeHold {
     /// and held as duty cycles over the step (`sim::run`). The derivative itself adds no hold
     /// moment: the thrusters' forces and moments come from `Controls::rcs_duty`.
     Rcs,
+    /// Aerodynamic control surfaces: the hold's moment (natural frequency
+    /// [`SURFACE_HOLD_OMEGA_RAD_S`]) is allocated to the aerodynamic stage's surface
+    /// deflections by a weighted, redistributed pseudo-inverse of the exact effectiveness
+    /// ∂M/∂δ within the limits of the surfaces ([`surface_allocation`]), in every derivative
+    /// evaluation; `Controls::deflection` is the trim about which it deflects. Axes the
+    /// surfaces cannot reach get the least-squares solution's moment (none beyond the aero).
+    Surfaces,
 }
 
 impl<S: Scalar> Controls<S> {
@@ -386,6 +401,19 @@ fn frame_rates<S: Scalar>(
 }
 
 impl BodyConfig {
+    /// The aerodynamic stage's coefficient build-up if it has control surfaces: what the
+    /// surface attitude hold ([`AttitudeHold::Surfaces`]) steers.
+    pub fn surface_database(&self) -> Option<&AeroDatabase> {
+        match self
+            .aero_stage
+            .and_then(|k| self.stages.get(k))
+            .and_then(|st| st.aero.as_ref())
+        {
+            Some(AeroModel::BuildUp(db)) if !db.surfaces.is_empty() => Some(db),
+            _ => None,
+        }
+    }
+
     /// Mass properties at burning-tank propellant `m_prop` (kg).
     pub fn mass_properties<S: Scalar>(
         &self,
@@ -817,6 +845,13 @@ pub const TVC_HOLD_OMEGA_RAD_S: f64 = 2.0;
 /// bandwidth must stay well below 1/step (ωₙ h = 0.04 at 0.02 s).
 pub const RCS_HOLD_OMEGA_RAD_S: f64 = 2.0;
 
+/// Natural frequency of the attitude hold through aerodynamic surfaces (rad/s): surface
+/// authority is moderate (the winged-cone's elevons give ~0.1 rad/s² per degree at q̄ ≈ 50 kPa,
+/// a few rad/s² at their ±20° stops), and real surface actuators have bandwidths of ~10–20
+/// rad/s, which the (here ideal) actuation must stay well below. 3 rad/s is a typical
+/// short-period bandwidth; the tracking lag of a flight path turning at γ̇ is 2γ̇/ωₙ.
+pub const SURFACE_HOLD_OMEGA_RAD_S: f64 = 3.0;
+
 /// Smallest air-relative speed (m/s) at which the attitude hold on aerodynamic angles takes
 /// its target from the air-relative flight path: below it the direction of v_air, and so the
 /// target attitude, is set by round-off and the wind model rather than by the flight (the
@@ -824,12 +859,19 @@ pub const RCS_HOLD_OMEGA_RAD_S: f64 = 2.0;
 /// ([`DynamicsError::FlightPathUndefined`]) rather than a silent convention.
 pub const AERO_HOLD_MIN_AIRSPEED_M_S: f64 = 1e-3;
 
+/// Smallest singular value of the scaled surface effectiveness (see [`surface_allocation`]),
+/// relative to the largest, that counts as a direction the surfaces control. The eigenvalues
+/// σ² of the 3×3 Gram matrix carry round-off of ~1e-16 σ²_max (σ ~ 1e-8 σ_max), below this
+/// floor; a direction with 1e-6 of the best authority would need 1e6 times the travel.
+pub const SURFACE_RANK_RTOL: f64 = 1e-6;
+
 /// The natural frequency of the hold through `hold` (rad/s).
 fn hold_omega(hold: AttitudeHold) -> f64 {
     match hold {
         AttitudeHold::IdealMoment => ATTITUDE_HOLD_OMEGA_RAD_S,
         AttitudeHold::Tvc => TVC_HOLD_OMEGA_RAD_S,
         AttitudeHold::Rcs => RCS_HOLD_OMEGA_RAD_S,
+        AttitudeHold::Surfaces => SURFACE_HOLD_OMEGA_RAD_S,
     }
 }
 
@@ -890,6 +932,163 @@ fn hold_law<S: Scalar>(
     phi * (wn * wn) - *w_bn * (wn * S::c(2.0))
 }
 
+/// Surface deflections (rad) of the surface attitude hold: the scheduled deflections
+/// δ₀ = `at.deflection` (at their limits) plus the allocation of the moment `need` (N·m, in B,
+/// about the CG `cg_b`) still missing at δ₀,
+/// δ = δ₀ + H (B H)⁺ ΔM, B = ∂M_aero/∂δ (eq. 33 with the MRP → CG transfer, through the
+/// build-up of eq. 35) at `at`, H = diag of the surfaces' half travels (the weighting: each
+/// surface moves in proportion to its travel). B is exact — the database evaluated once on
+/// dual numbers seeded on the deflections, at the real parts of `at` — and enters as a
+/// constant (its derivatives are not propagated, as for İ), while ΔM keeps those of the
+/// scalar. The pseudo-inverse is taken through the 3×3 Gram matrix (B H)(B H)ᵀ, dropping
+/// directions below [`SURFACE_RANK_RTOL`]: with rank < 3 (say an elevator alone) the
+/// uncontrollable axes get what the least-squares solution gives (none of their moment), and
+/// without authority (q̄ = 0) δ = δ₀. Limits by redistribution: surfaces the solution drives
+/// past a stop are fixed there, their moment is taken off ΔM and the rest re-allocated to the
+/// free surfaces (at most one round per surface). Allocation-free (stack arrays of
+/// [`MAX_SURFACES`]).
+///
+/// # Errors
+/// The database's evaluation errors ([`DynamicsError::Aero`]).
+pub fn surface_allocation<S: Scalar>(
+    db: &AeroDatabase,
+    at: &AeroInput<S>,
+    cg_b: &Vec3<Body, S>,
+    need: &Vec3<Body, S>,
+) -> Result<[S; MAX_SURFACES], DynamicsError> {
+    let n = db.surfaces.len().min(MAX_SURFACES);
+    let mut delta0 = at.deflection;
+    for (d, surf) in delta0.iter_mut().zip(&db.surfaces) {
+        *d = d.clamped(surf.limits_rad[0], surf.limits_rad[1]);
+    }
+    let b =
+        surface_effectiveness(db, at, cg_b, &delta0).map_err(|e| DynamicsError::Aero(e.into()))?;
+    // Scaled columns B H and the free (not yet saturated, movable) surfaces.
+    let mut cols = [nalgebra::Vector3::<f64>::zeros(); MAX_SURFACES];
+    let mut free = [false; MAX_SURFACES];
+    for (i, surf) in db.surfaces.iter().enumerate().take(n) {
+        let [lo, hi] = surf.limits_rad;
+        let half = 0.5 * (hi - lo);
+        cols[i] = nalgebra::Vector3::new(b[0][i], b[1][i], b[2][i]) * half;
+        free[i] = half > 0.0;
+    }
+    let mut out = delta0;
+    let mut rem = *need;
+    for _ in 0..=n {
+        let mut gram = Matrix3::<f64>::zeros();
+        for (c, _) in cols.iter().zip(&free).take(n).filter(|(_, f)| **f) {
+            gram += c * c.transpose();
+        }
+        if !gram.iter().all(|g| g.is_finite()) {
+            // No silent trim: a non-finite effectiveness makes the deflections (and so the
+            // aerodynamics' evaluation) fail explicitly.
+            for (d, _) in out.iter_mut().zip(&free).take(n).filter(|(_, f)| **f) {
+                *d = S::c(f64::NAN);
+            }
+            break;
+        }
+        let Some(gram_pinv) = psd3_pseudo_inverse(&gram) else {
+            break; // no authority left: the free surfaces stay at δ₀
+        };
+        // Candidates of the free surfaces for the same request; then every one past a stop is
+        // fixed there, its moment taken off the request, and the rest re-allocated.
+        let mut stops = [None; MAX_SURFACES];
+        for i in 0..n {
+            if !free[i] {
+                continue;
+            }
+            let [lo, hi] = db.surfaces[i].limits_rad;
+            // Row i of H (B H)ᵀ ((B H)(B H)ᵀ)⁺ (rad per N·m).
+            let p = gram_pinv * cols[i] * (0.5 * (hi - lo));
+            let d = delta0[i] + rem.x() * p[0] + rem.y() * p[1] + rem.z() * p[2];
+            out[i] = d;
+            stops[i] = if d.value() > hi {
+                Some(hi)
+            } else if d.value() < lo {
+                Some(lo)
+            } else {
+                None
+            };
+        }
+        if stops.iter().all(Option::is_none) {
+            break;
+        }
+        for i in 0..n {
+            if let Some(stop) = stops[i] {
+                out[i] = S::c(stop);
+                free[i] = false;
+                let dd = S::c(stop) - delta0[i];
+                rem -= Vec3::new(dd * b[0][i], dd * b[1][i], dd * b[2][i]);
+            } else if free[i] {
+                out[i] = delta0[i];
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// `B[axis][surface] = ∂M_cg/∂δ` (N·m/rad, axes of B) of the database at the real parts of
+/// `at` with deflections `delta0`: one evaluation on dual numbers seeded on the deflections.
+fn surface_effectiveness<S: Scalar>(
+    db: &AeroDatabase,
+    at: &AeroInput<S>,
+    cg_b: &Vec3<Body, S>,
+    delta0: &[S; MAX_SURFACES],
+) -> Result<[[f64; MAX_SURFACES]; 3], crate::vehicle::aero::AeroError> {
+    type D = num_dual::DualSVec64<MAX_SURFACES>;
+    let re = |x: S| D::from_re(x.value());
+    let mut deflection = [D::from_re(0.0); MAX_SURFACES];
+    for (i, (d, d0)) in deflection.iter_mut().zip(delta0).enumerate() {
+        *d = if i < db.surfaces.len() {
+            re(*d0).derivative(i)
+        } else {
+            re(*d0)
+        };
+    }
+    let input = AeroInput {
+        mach: re(at.mach),
+        alpha: re(at.alpha),
+        beta: re(at.beta),
+        airspeed: re(at.airspeed),
+        qbar: re(at.qbar),
+        altitude: re(at.altitude),
+        reynolds: re(at.reynolds),
+        omega_b: at.omega_b.re().lift(),
+        deflection,
+    };
+    let m = db.evaluate(&input, &cg_b.re().lift())?.moment_cg_b;
+    let mut b = [[0.0; MAX_SURFACES]; 3];
+    for (row, c) in b.iter_mut().zip([m.x(), m.y(), m.z()]) {
+        if let Some(e) = &c.eps.0 {
+            for (bij, eij) in row.iter_mut().zip(e.iter()) {
+                *bij = *eij;
+            }
+        }
+    }
+    Ok(b)
+}
+
+/// Moore–Penrose pseudo-inverse of a symmetric positive semi-definite 3×3 matrix by its
+/// eigen-decomposition, eigenvalues below `SURFACE_RANK_RTOL²` of the largest dropped; `None`
+/// if the largest is not positive.
+fn psd3_pseudo_inverse(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let eig = nalgebra::SymmetricEigen::new(*a);
+    let max = eig.eigenvalues.max();
+    if max.is_nan() || max <= 0.0 {
+        return None;
+    }
+    let floor = SURFACE_RANK_RTOL * SURFACE_RANK_RTOL * max;
+    let mut p = Matrix3::zeros();
+    for k in 0..3 {
+        let l = eig.eigenvalues[k];
+        if l > floor {
+            let v = eig.eigenvectors.column(k);
+            p += v * v.transpose() / l;
+        }
+    }
+    Some(p)
+}
+
 /// ω_NI^N at the evaluated state.
 fn omega_ni_ned_now<S: Scalar>(
     env: &Environment,
@@ -944,6 +1143,24 @@ impl SixDof {
         self.evaluate_impl::<S, false>(t, x, controls)
     }
 
+    /// The surface deflections (rad) flown at `(t, x)`: those the surface attitude hold
+    /// ([`AttitudeHold::Surfaces`]) steers in [`SixDof::evaluate`] (within the surfaces'
+    /// limits), `None` when that hold does not steer them (another actuator, no hold target,
+    /// no surfaces or no airspeed): then the commanded `controls.deflection` (at the limits)
+    /// are flown.
+    ///
+    /// # Errors
+    /// Those of [`SixDof::evaluate`].
+    pub fn hold_deflections(
+        &self,
+        t: f64,
+        x: &SVector<f64, 14>,
+        controls: &Controls<f64>,
+    ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
+        self.evaluate_steered::<f64, false>(t, x, controls)
+            .map(|(_, _, d)| d)
+    }
+
     #[inline]
     fn evaluate_impl<S: Scalar, const OUT: bool>(
         &self,
@@ -951,6 +1168,19 @@ impl SixDof {
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
+        self.evaluate_steered::<S, OUT>(t, x, controls)
+            .map(|(dx, ev, _)| (dx, ev))
+    }
+
+    /// [`SixDof::evaluate_impl`] with the surface deflections the surface hold steered.
+    #[inline]
+    #[allow(clippy::type_complexity)]
+    fn evaluate_steered<S: Scalar, const OUT: bool>(
+        &self,
+        t: S,
+        x: &SVector<S, 14>,
+        controls: &Controls<S>,
+    ) -> Result<(SVector<S, 14>, Evaluation<S>, Option<[S; MAX_SURFACES]>), DynamicsError> {
         let r_e = Vec3::<Ecef, S>::new(x[0], x[1], x[2]);
         let v_n = Vec3::<Ned, S>::new(x[3], x[4], x[5]);
         let q = Quat::<Ned, Body, S>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
@@ -1042,6 +1272,39 @@ impl SixDof {
             )?;
             roll_moment = need.x() - (moment_b - other).x();
         }
+        let mut steered_deflection = None;
+        if let (Some(accel), AttitudeHold::Surfaces) = (&hold_accel, controls.hold)
+            && let Some(db) = self.body.surface_database()
+            && ev.aero_angles.airspeed.value() > 0.0
+        {
+            // Surfaces: the moment beyond what the scheduled deflections give, allocated to
+            // deflections about them; then the forces again with the steered deflections.
+            let need = required(accel, &m_jet) - moment_b;
+            let at = AeroInput {
+                mach: ev.mach,
+                alpha: ev.aero_angles.alpha,
+                beta: ev.aero_angles.beta,
+                airspeed: ev.aero_angles.airspeed,
+                qbar: ev.qbar,
+                altitude: s.altitude,
+                reynolds: S::c(0.0),
+                omega_b: w_be,
+                deflection: controls.deflection,
+            };
+            let mut steered = *controls;
+            steered.deflection = surface_allocation(db, &at, &props.cg_b, &need)?;
+            (ev, props, moment_b, m_jet) = forces::<S, OUT>(
+                &s,
+                &self.body,
+                &v_n,
+                m_prop,
+                Attitude::State(&t_bn),
+                &steered,
+                &w_be,
+                &w_bi,
+            )?;
+            steered_deflection = Some(steered.deflection);
+        }
         let (r_dot, v_dot) = translational_rates_with(
             &self.env,
             &r_e,
@@ -1068,6 +1331,8 @@ impl SixDof {
             }
             // RCS: the thrusters' duty cycles (set by the simulator) are in `moment_b`.
             (Some(_), AttitudeHold::Rcs) => {}
+            // Surfaces: the steered deflections' aerodynamic moment is in `moment_b`.
+            (Some(_), AttitudeHold::Surfaces) => {}
             (None, _) => {}
         }
         let w_dot = match crate::math::inverse3(&inertia) {
@@ -1100,7 +1365,7 @@ impl SixDof {
             w_dot.z(),
             -ev.mass_flow,
         ]);
-        Ok((dx, ev))
+        Ok((dx, ev, steered_deflection))
     }
 
     /// The body moment about the CG (N·m), beyond every other source (aerodynamics, thrust,
@@ -1224,5 +1489,22 @@ impl SixDofEuler {
             ]),
             ev,
         ))
+    }
+
+    /// [`SixDof::hold_deflections`] at the Euler-angle state.
+    ///
+    /// # Errors
+    /// Those of [`SixDof::evaluate`].
+    pub fn hold_deflections(
+        &self,
+        t: f64,
+        x: &SVector<f64, 13>,
+        controls: &Controls<f64>,
+    ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
+        let q = EulerAngles::new(x[6], x[7], x[8]).to_quat().components();
+        let xq = SVector::<f64, 14>::from([
+            x[0], x[1], x[2], x[3], x[4], x[5], q[0], q[1], q[2], q[3], x[9], x[10], x[11], x[12],
+        ]);
+        self.0.hold_deflections(t, &xq, controls)
     }
 }

@@ -24,6 +24,7 @@ use crate::math::frames::{Body, Ned};
 use crate::math::table::Table1;
 use crate::math::{Quat, Vec3};
 use crate::output::{Catalogue, Record, SignalId};
+use crate::vehicle::aero::MAX_SURFACES;
 use crate::vehicle::propulsion::Rcs;
 
 /// Most end events per phase (the event detector's fixed size).
@@ -774,6 +775,14 @@ impl Model<13> for SixDofEuler {
     ) -> Result<(SVector<f64, 13>, Evaluation), DynamicsError> {
         SixDofEuler::evaluate(self, t, x, c)
     }
+    fn hold_deflections(
+        &self,
+        t: f64,
+        x: &SVector<f64, 13>,
+        c: &Controls,
+    ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
+        SixDofEuler::hold_deflections(self, t, x, c)
+    }
     fn euler_and_rates(&self, x: &SVector<f64, 13>, _ev: &Evaluation) -> (EulerAngles, Vec3<Body>) {
         (
             EulerAngles::new(x[6], x[7], x[8]),
@@ -818,6 +827,16 @@ trait Model<const N: usize> {
         _x: &SVector<f64, N>,
         _c: &Controls,
     ) -> Result<Option<Vec3<Body>>, DynamicsError> {
+        Ok(None)
+    }
+    /// The surface deflections the surface attitude hold steers (`SixDof::hold_deflections`);
+    /// `None` where the commanded ones are flown.
+    fn hold_deflections(
+        &self,
+        _t: f64,
+        _x: &SVector<f64, N>,
+        _c: &Controls,
+    ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
         Ok(None)
     }
     fn euler_and_rates(&self, x: &SVector<f64, N>, ev: &Evaluation) -> (EulerAngles, Vec3<Body>);
@@ -887,6 +906,14 @@ impl Model<14> for SixDof {
         c: &Controls,
     ) -> Result<Option<Vec3<Body>>, DynamicsError> {
         SixDof::hold_moment_request(self, t, x, c)
+    }
+    fn hold_deflections(
+        &self,
+        t: f64,
+        x: &SVector<f64, 14>,
+        c: &Controls,
+    ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
+        SixDof::hold_deflections(self, t, x, c)
     }
     fn euler_and_rates(&self, x: &SVector<f64, 14>, _ev: &Evaluation) -> (EulerAngles, Vec3<Body>) {
         let q = Quat::<Ned, Body>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
@@ -1060,9 +1087,18 @@ fn write_row<const N: usize, M: Model<N>>(
     for (id, val) in sig.ids.iter().zip(v) {
         r.set(*id, val);
     }
-    // Surface deflections as flown (commanded, limited by the surface's stops); NaN for
-    // surfaces of databases not flying in this phase.
-    let c = law.controls_at(m.env(), t, t - t_phase0, x.as_slice())?;
+    // Surface deflections as flown (commanded, or steered by the surface attitude hold;
+    // limited by the surface's stops); NaN for surfaces of databases not flying in this phase.
+    let mut c = law.controls_at(m.env(), t, t - t_phase0, x.as_slice())?;
+    if c.hold == AttitudeHold::Surfaces {
+        c.gust_n = ctx.gust_n;
+        if let Some(d) = ctx.rcs_duty {
+            c.rcs_duty = d;
+        }
+        if let Some(d) = m.hold_deflections(t, x, &c)? {
+            c.deflection = d;
+        }
+    }
     let db = ctx
         .body
         .aero_stage
