@@ -58,12 +58,13 @@
 //! ωₙ = [`ATTITUDE_HOLD_OMEGA_RAD_S`]), by gimballing the engines ([`AttitudeHold::Tvc`]), by
 //! RCS thrusters ([`AttitudeHold::Rcs`]: the simulator allocates
 //! [`SixDof::hold_moment_request`] to duty cycles once per step) or by the aerodynamic stage's
-//! control surfaces ([`AttitudeHold::Surfaces`], ωₙ = [`SURFACE_HOLD_OMEGA_RAD_S`]): in every
-//! evaluation the moment still missing at the scheduled deflections is allocated by a
-//! weighted pseudo-inverse of the exact effectiveness B = ∂M_A/∂δ (eqs. 33, 35, from one
-//! dual-number evaluation of the database at the real parts, constant like İ), redistributed
-//! at the surfaces' stops ([`surface_allocation`]), and the forces are evaluated again with
-//! the steered deflections ([`SixDof::hold_deflections`] gives them to the outputs). TVC and
+//! control surfaces ([`AttitudeHold::Surfaces`], ωₙ = [`SURFACE_HOLD_OMEGA_RAD_S`]): before
+//! every evaluation, a pass through the environment and the forces at the scheduled
+//! deflections gives the moment still missing, allocated by a weighted pseudo-inverse of the
+//! exact effectiveness B = ∂M_A/∂δ (eqs. 33, 35, from one dual-number evaluation of the
+//! database at the real parts, constant like İ), redistributed at the surfaces' stops
+//! ([`surface_allocation`]); the evaluation then runs with the steered deflections and no hold
+//! target ([`SixDof::hold_deflections`] gives them to the outputs). TVC and
 //! surfaces deliver what they can: a moment beyond the gimbal or surface travel, or on an
 //! axis no surface reaches, is not made up (TVC's roll channel is an ideal moment).
 //!
@@ -225,9 +226,10 @@ pub enum AttitudeHold {
     /// Aerodynamic control surfaces: the hold's moment (natural frequency
     /// [`SURFACE_HOLD_OMEGA_RAD_S`]) is allocated to the aerodynamic stage's surface
     /// deflections by a weighted, redistributed pseudo-inverse of the exact effectiveness
-    /// ∂M/∂δ within the limits of the surfaces ([`surface_allocation`]), in every derivative
-    /// evaluation; `Controls::deflection` is the trim about which it deflects. Axes the
-    /// surfaces cannot reach get the least-squares solution's moment (none beyond the aero).
+    /// ∂M/∂δ within the limits of the surfaces ([`surface_allocation`]), before every
+    /// derivative evaluation; `Controls::deflection` is the trim about which it deflects. Axes
+    /// the surfaces cannot reach get the least-squares solution's moment (none beyond the
+    /// aerodynamics').
     Surfaces,
 }
 
@@ -891,23 +893,49 @@ fn hold_target<S: Scalar>(
     match (&controls.euler, controls.hold_aero_angles) {
         (None, false) => Ok(None),
         (Some(e), false) => Ok(Some(e.to_rotation())),
-        (None, true) => {
-            let fa = FlightPathAngles::from_v_ned(&(*v_n - *wind_n));
-            let v = fa.speed.value();
-            // NaN is an error too.
-            if v.is_nan() || v < AERO_HOLD_MIN_AIRSPEED_M_S {
-                return Err(DynamicsError::FlightPathUndefined(v));
-            }
-            Ok(Some(t_bn_from_flight_angles(
-                fa.chi,
-                fa.gamma,
-                controls.mu,
-                controls.alpha,
-                controls.beta,
-            )))
-        }
+        (None, true) => aero_hold_target(controls, v_n, wind_n).map(Some),
         (Some(_), true) => Err(DynamicsError::HoldTargetAmbiguous),
     }
+}
+
+/// The aerodynamic-angle target of [`hold_target`]. Out of line: inlined, its code made the
+/// derivative of the other cases slower (by ~11 % in instructions on the NESC brick).
+#[inline(never)]
+fn aero_hold_target<S: Scalar>(
+    controls: &Controls<S>,
+    v_n: &Vec3<Ned, S>,
+    wind_n: &Vec3<Ned, S>,
+) -> Result<Rotation<Ned, Body, S>, DynamicsError> {
+    let fa = FlightPathAngles::from_v_ned(&(*v_n - *wind_n));
+    let v = fa.speed.value();
+    // NaN is an error too.
+    if v.is_nan() || v < AERO_HOLD_MIN_AIRSPEED_M_S {
+        return Err(DynamicsError::FlightPathUndefined(v));
+    }
+    Ok(t_bn_from_flight_angles(
+        fa.chi,
+        fa.gamma,
+        controls.mu,
+        controls.alpha,
+        controls.beta,
+    ))
+}
+
+/// The moment about the CG (N·m, in B) for which eq. 22b gives the angular acceleration
+/// `accel`: I·accel + ω × Iω + İω − M_C2 (eqs. 22b, 24; İ at its real part).
+#[inline]
+fn required_moment<S: Scalar>(
+    inertia: &Matrix3<S>,
+    i_dot: &Matrix3<f64>,
+    w_bi: &Vec3<Body, S>,
+    accel: &Vec3<Body, S>,
+    m_jet: &Vec3<Body, S>,
+) -> Vec3<Body, S> {
+    let iw = Vec3::<Body, S>::from_raw(*inertia * w_bi.into_raw());
+    Vec3::<Body, S>::from_raw(*inertia * accel.into_raw())
+        + w_bi.cross(&iw)
+        + Vec3::<Body, S>::from_raw(i_dot.map(S::c) * w_bi.into_raw())
+        - *m_jet
 }
 
 /// The hold law: the commanded angular acceleration (rad/s², in B) that tracks `target`
@@ -1035,11 +1063,29 @@ fn surface_effectiveness<S: Scalar>(
     cg_b: &Vec3<Body, S>,
     delta0: &[S; MAX_SURFACES],
 ) -> Result<[[f64; MAX_SURFACES]; 3], crate::vehicle::aero::AeroError> {
-    type D = num_dual::DualSVec64<MAX_SURFACES>;
-    let re = |x: S| D::from_re(x.value());
-    let mut deflection = [D::from_re(0.0); MAX_SURFACES];
+    // As many derivative directions as the database has surfaces (the dual numbers' cost grows
+    // with their width): the usual sets of one to four surfaces, else the most.
+    match db.surfaces.len() {
+        0 | 1 => surface_effectiveness_n::<S, 1>(db, at, cg_b, delta0),
+        2 => surface_effectiveness_n::<S, 2>(db, at, cg_b, delta0),
+        3 => surface_effectiveness_n::<S, 3>(db, at, cg_b, delta0),
+        4 => surface_effectiveness_n::<S, 4>(db, at, cg_b, delta0),
+        _ => surface_effectiveness_n::<S, MAX_SURFACES>(db, at, cg_b, delta0),
+    }
+}
+
+/// [`surface_effectiveness`] on dual numbers of `N ≥ surfaces` derivative directions.
+fn surface_effectiveness_n<S: Scalar, const N: usize>(
+    db: &AeroDatabase,
+    at: &AeroInput<S>,
+    cg_b: &Vec3<Body, S>,
+    delta0: &[S; MAX_SURFACES],
+) -> Result<[[f64; MAX_SURFACES]; 3], crate::vehicle::aero::AeroError> {
+    type D<const N: usize> = num_dual::DualSVec64<N>;
+    let re = |x: S| D::<N>::from_re(x.value());
+    let mut deflection = [D::<N>::from_re(0.0); MAX_SURFACES];
     for (i, (d, d0)) in deflection.iter_mut().zip(delta0).enumerate() {
-        *d = if i < db.surfaces.len() {
+        *d = if i < db.surfaces.len().min(N) {
             re(*d0).derivative(i)
         } else {
             re(*d0)
@@ -1119,12 +1165,20 @@ pub struct SixDof {
 
 impl SixDof {
     /// State derivative and the evaluation behind it.
+    #[inline]
     pub fn evaluate<S: Scalar>(
         &self,
         t: S,
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
+        let steered;
+        let controls = if controls.hold == AttitudeHold::Surfaces {
+            steered = self.surface_hold_controls(t, x, controls)?;
+            &steered
+        } else {
+            controls
+        };
         self.evaluate_impl::<S, true>(t, x, controls)
     }
 
@@ -1134,12 +1188,20 @@ impl SixDof {
     /// when no environment component needs them ([`Environment::needs_angles`]), latitude and
     /// longitude (their sines and cosines are used). Altitude, forces, moments and mass are
     /// always there.
+    #[inline]
     pub fn evaluate_rates<S: Scalar>(
         &self,
         t: S,
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
+        let steered;
+        let controls = if controls.hold == AttitudeHold::Surfaces {
+            steered = self.surface_hold_controls(t, x, controls)?;
+            &steered
+        } else {
+            controls
+        };
         self.evaluate_impl::<S, false>(t, x, controls)
     }
 
@@ -1157,8 +1219,94 @@ impl SixDof {
         x: &SVector<f64, 14>,
         controls: &Controls<f64>,
     ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
-        self.evaluate_steered::<f64, false>(t, x, controls)
-            .map(|(_, _, d)| d)
+        if controls.hold != AttitudeHold::Surfaces {
+            return Ok(None);
+        }
+        self.surface_hold_deflections(t, x, controls)
+    }
+
+    /// The controls the derivative is evaluated with under the surface hold: the deflections
+    /// it steers ([`SixDof::surface_hold_deflections`]) and no hold target left (the hold acts
+    /// through the deflections alone). Out of line, before the evaluation: the derivative of
+    /// every other case is compiled as it was (the hold's code inside it cost the NESC brick
+    /// ~3 % in instructions).
+    #[inline(never)]
+    fn surface_hold_controls<S: Scalar>(
+        &self,
+        t: S,
+        x: &SVector<S, 14>,
+        controls: &Controls<S>,
+    ) -> Result<Controls<S>, DynamicsError> {
+        let mut c = *controls;
+        if let Some(d) = self.surface_hold_deflections(t, x, controls)? {
+            c.deflection = d;
+        }
+        c.euler = None;
+        c.hold_aero_angles = false;
+        Ok(c)
+    }
+
+    /// The surface hold's deflections at `(t, x)`, `None` without a hold target, surfaces or
+    /// airspeed: the moment the hold asks for (eq. 22b: I ω̇_cmd + ω × Iω + İω − M_C2) beyond
+    /// what every source gives at the scheduled deflections `controls.deflection`, allocated
+    /// by [`surface_allocation`] at this flight condition. The same environment, forces and
+    /// hold law as the derivative (`evaluate_rates` computes bitwise the same forces).
+    fn surface_hold_deflections<S: Scalar>(
+        &self,
+        t: S,
+        x: &SVector<S, 14>,
+        controls: &Controls<S>,
+    ) -> Result<Option<[S; MAX_SURFACES]>, DynamicsError> {
+        let Some(db) = self.body.surface_database() else {
+            return Ok(None);
+        };
+        let r_e = Vec3::<Ecef, S>::new(x[0], x[1], x[2]);
+        let v_n = Vec3::<Ned, S>::new(x[3], x[4], x[5]);
+        let q = Quat::<Ned, Body, S>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
+        let w_bi = Vec3::<Body, S>::new(x[10], x[11], x[12]);
+        let m_prop = x[13];
+        let t_bn = q.to_rotation();
+        let s = self
+            .env
+            .evaluate_for_rates(t, &r_e, None, &controls.gust_n)?;
+        let Some(target) = hold_target(controls, &v_n, &s.wind_n)? else {
+            return Ok(None);
+        };
+        let fr = frame_rates(&self.env, &s.fix, &v_n);
+        let w_be = w_bi - t_bn * fr.w_ei;
+        let (ev, props, moment_b, m_jet) = forces::<S, false>(
+            &s,
+            &self.body,
+            &v_n,
+            m_prop,
+            Attitude::State(&t_bn),
+            controls,
+            &w_be,
+            &w_bi,
+        )?;
+        if ev.aero_angles.airspeed.value().is_nan() || ev.aero_angles.airspeed.value() <= 0.0 {
+            return Ok(None);
+        }
+        let accel = hold_law(
+            &target,
+            &t_bn,
+            &(w_bi - t_bn * fr.w_ni),
+            hold_omega(controls.hold),
+        );
+        let i_dot = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
+        let need = required_moment(&props.inertia_cg.0, &i_dot, &w_bi, &accel, &m_jet) - moment_b;
+        let at = AeroInput {
+            mach: ev.mach,
+            alpha: ev.aero_angles.alpha,
+            beta: ev.aero_angles.beta,
+            airspeed: ev.aero_angles.airspeed,
+            qbar: ev.qbar,
+            altitude: s.altitude,
+            reynolds: S::c(0.0),
+            omega_b: w_be,
+            deflection: controls.deflection,
+        };
+        Ok(Some(surface_allocation(db, &at, &props.cg_b, &need)?))
     }
 
     #[inline]
@@ -1168,19 +1316,6 @@ impl SixDof {
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
-        self.evaluate_steered::<S, OUT>(t, x, controls)
-            .map(|(dx, ev, _)| (dx, ev))
-    }
-
-    /// [`SixDof::evaluate_impl`] with the surface deflections the surface hold steered.
-    #[inline]
-    #[allow(clippy::type_complexity)]
-    fn evaluate_steered<S: Scalar, const OUT: bool>(
-        &self,
-        t: S,
-        x: &SVector<S, 14>,
-        controls: &Controls<S>,
-    ) -> Result<(SVector<S, 14>, Evaluation<S>, Option<[S; MAX_SURFACES]>), DynamicsError> {
         let r_e = Vec3::<Ecef, S>::new(x[0], x[1], x[2]);
         let v_n = Vec3::<Ned, S>::new(x[3], x[4], x[5]);
         let q = Quat::<Ned, Body, S>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
@@ -1224,11 +1359,7 @@ impl SixDof {
         // Moment the hold asks for in total: I·accel + ω × Iω + İω − M_jet (so that eq. 22b
         // gives exactly the commanded acceleration).
         let required = |accel: &Vec3<Body, S>, m_jet: &Vec3<Body, S>| {
-            let iw = Vec3::<Body, S>::from_raw(inertia0 * w_bi.into_raw());
-            Vec3::<Body, S>::from_raw(inertia0 * accel.into_raw())
-                + w_bi.cross(&iw)
-                + Vec3::<Body, S>::from_raw(i_dot0.map(S::c) * w_bi.into_raw())
-                - *m_jet
+            required_moment(&inertia0, &i_dot0, &w_bi, accel, m_jet)
         };
         let mut roll_moment = S::c(0.0);
         if let (Some(accel), AttitudeHold::Tvc) = (&hold_accel, controls.hold)
@@ -1272,39 +1403,6 @@ impl SixDof {
             )?;
             roll_moment = need.x() - (moment_b - other).x();
         }
-        let mut steered_deflection = None;
-        if let (Some(accel), AttitudeHold::Surfaces) = (&hold_accel, controls.hold)
-            && let Some(db) = self.body.surface_database()
-            && ev.aero_angles.airspeed.value() > 0.0
-        {
-            // Surfaces: the moment beyond what the scheduled deflections give, allocated to
-            // deflections about them; then the forces again with the steered deflections.
-            let need = required(accel, &m_jet) - moment_b;
-            let at = AeroInput {
-                mach: ev.mach,
-                alpha: ev.aero_angles.alpha,
-                beta: ev.aero_angles.beta,
-                airspeed: ev.aero_angles.airspeed,
-                qbar: ev.qbar,
-                altitude: s.altitude,
-                reynolds: S::c(0.0),
-                omega_b: w_be,
-                deflection: controls.deflection,
-            };
-            let mut steered = *controls;
-            steered.deflection = surface_allocation(db, &at, &props.cg_b, &need)?;
-            (ev, props, moment_b, m_jet) = forces::<S, OUT>(
-                &s,
-                &self.body,
-                &v_n,
-                m_prop,
-                Attitude::State(&t_bn),
-                &steered,
-                &w_be,
-                &w_bi,
-            )?;
-            steered_deflection = Some(steered.deflection);
-        }
         let (r_dot, v_dot) = translational_rates_with(
             &self.env,
             &r_e,
@@ -1331,7 +1429,8 @@ impl SixDof {
             }
             // RCS: the thrusters' duty cycles (set by the simulator) are in `moment_b`.
             (Some(_), AttitudeHold::Rcs) => {}
-            // Surfaces: the steered deflections' aerodynamic moment is in `moment_b`.
+            // Surfaces: steered before the evaluation, which then has no target left
+            // (`surface_hold_controls`); the deflections' moment is in `moment_b`.
             (Some(_), AttitudeHold::Surfaces) => {}
             (None, _) => {}
         }
@@ -1365,7 +1464,7 @@ impl SixDof {
             w_dot.z(),
             -ev.mass_flow,
         ]);
-        Ok((dx, ev, steered_deflection))
+        Ok((dx, ev))
     }
 
     /// The body moment about the CG (N·m), beyond every other source (aerodynamics, thrust,
