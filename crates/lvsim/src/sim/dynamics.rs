@@ -64,9 +64,9 @@
 //! exact effectiveness B = ∂M_A/∂δ (eqs. 33, 35, from one dual-number evaluation of the
 //! database at the real parts, constant like İ), redistributed at the surfaces' stops
 //! ([`surface_allocation`]); the evaluation then runs with the steered deflections and no hold
-//! target ([`SixDof::hold_deflections`] gives them to the outputs). TVC and
-//! surfaces deliver what they can: a moment beyond the gimbal or surface travel, or on an
-//! axis no surface reaches, is not made up (TVC's roll channel is an ideal moment).
+//! target ([`SixDof::hold_deflections`] gives them to the outputs). TVC and surfaces deliver
+//! what they can: a moment beyond the gimbal or surface travel, or on an axis no surface
+//! reaches, is not made up (TVC's roll channel is an ideal moment).
 //!
 //! **Cost.** [`SixDof::evaluate`] fills the whole [`Evaluation`] (outputs); the integrator
 //! calls [`SixDof::evaluate_rates`] / [`ThreeDof::evaluate_rates`], which return bitwise the
