@@ -47,11 +47,26 @@
 //! force of the CG's motion within the body (eq. 22a's F_C2) does not appear. Quaternion
 //! kinematics `q̇ = ½ q ⊗ ω_BN` with ω_BN^B = ω_BI^B − T_BN ω_NI^N (DESIGN.md note on eq. 21).
 //!
-//! **Attitude hold (6-DOF)**, when the controls command 3-2-1 Euler angles: a critically damped
-//! law on the error rotation, ω̇_cmd = ωₙ² φ − 2ωₙ ω_BN, delivered by an ideal body moment
-//! ([`AttitudeHold::IdealMoment`], ωₙ = [`ATTITUDE_HOLD_OMEGA_RAD_S`]), by gimballing the
-//! engines ([`AttitudeHold::Tvc`]) or by RCS thrusters ([`AttitudeHold::Rcs`]: the simulator
-//! allocates [`SixDof::hold_moment_request`] to duty cycles once per step).
+//! **Attitude hold (6-DOF)**, when the controls command an attitude T_BN,cmd: 3-2-1 Euler
+//! angles relative to NED (`Controls::euler`), or aerodynamic angles (`hold_aero_angles`):
+//! T_BN,cmd = T_BK̄(α, β) · T_K̄K(μ) · T_KN(χ_a, γ_a) (eqs. 7–8) of the current air-relative
+//! velocity, by the function the 3-DOF's attitude comes from ([`t_bn_from_flight_angles`]);
+//! an error below [`AERO_HOLD_MIN_AIRSPEED_M_S`], where the flight path is undefined. Either
+//! way a critically damped law on the error rotation, ω̇_cmd = ωₙ² φ − 2ωₙ ω_BN, and the
+//! moment that makes eq. 22b deliver it, M_req = I ω̇_cmd + ω × Iω + İω − M_C2 (eqs. 22b, 24),
+//! delivered by an ideal body moment ([`AttitudeHold::IdealMoment`],
+//! ωₙ = [`ATTITUDE_HOLD_OMEGA_RAD_S`]), by gimballing the engines ([`AttitudeHold::Tvc`]), by
+//! RCS thrusters ([`AttitudeHold::Rcs`]: the simulator allocates
+//! [`SixDof::hold_moment_request`] to duty cycles once per step) or by the aerodynamic stage's
+//! control surfaces ([`AttitudeHold::Surfaces`], ωₙ = [`SURFACE_HOLD_OMEGA_RAD_S`]): before
+//! every evaluation, a pass through the environment and the forces at the scheduled
+//! deflections gives the moment still missing, allocated by a weighted pseudo-inverse of the
+//! exact effectiveness B = ∂M_A/∂δ (eqs. 33, 35, from one dual-number evaluation of the
+//! database at the real parts, constant like İ), redistributed at the surfaces' stops
+//! ([`surface_allocation`]); the evaluation then runs with the steered deflections and no hold
+//! target ([`SixDof::hold_deflections`] gives them to the outputs). TVC and surfaces deliver
+//! what they can: a moment beyond the gimbal or surface travel, or on an axis no surface
+//! reaches, is not made up (TVC's roll channel is an ideal moment).
 //!
 //! **Cost.** [`SixDof::evaluate`] fills the whole [`Evaluation`] (outputs); the integrator
 //! calls [`SixDof::evaluate_rates`] / [`ThreeDof::evaluate_rates`], which return bitwise the
@@ -75,7 +90,7 @@ use crate::kinematics::rates::omega_ni_ned;
 use crate::kinematics::transforms::t_bn_from_flight_angles;
 use crate::math::frames::{Body, Ecef, Eci, Ned};
 use crate::math::{Quat, Rotation, Scalar, Vec3};
-use crate::vehicle::aero::{AeroInput, AeroModelError, MAX_SURFACES};
+use crate::vehicle::aero::{AeroDatabase, AeroInput, AeroModel, AeroModelError, MAX_SURFACES};
 use crate::vehicle::file::Stage;
 use crate::vehicle::mass::{MassProperties, mass_rates};
 use crate::vehicle::propulsion::EngineCommand;
@@ -130,17 +145,29 @@ pub enum DynamicsError {
         "commanded thrust axis (length {0}) is zero, not finite or parallel to the Earth's axis"
     )]
     ThrustAxis(f64),
+    /// The attitude hold on aerodynamic angles needs the direction of the air-relative
+    /// velocity (the flight path χ_a, γ_a of eqs. 7–8), which is undefined at (near) zero
+    /// air-relative speed.
+    #[error(
+        "attitude hold on alpha/beta/mu: the air-relative flight path is undefined at an \
+         air-relative speed of {0} m/s (below {AERO_HOLD_MIN_AIRSPEED_M_S} m/s)"
+    )]
+    FlightPathUndefined(f64),
+    /// The controls ask the 6-DOF attitude hold to track both Euler angles and aerodynamic
+    /// angles (`Controls::euler` and `Controls::hold_aero_angles`).
+    #[error("attitude hold: both Euler angles and aerodynamic angles commanded; give one")]
+    HoldTargetAmbiguous,
 }
 
 /// Commands to a flying body at one instant. Unused fields are ignored by the model that does
-/// not need them (α, β, μ only in 3-DOF).
+/// not need them (α, β, μ: 3-DOF, and 6-DOF with `hold_aero_angles`).
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct Controls<S: Scalar = f64> {
-    /// Angle of attack α (rad), 3-DOF attitude.
+    /// Angle of attack α (rad): 3-DOF attitude, 6-DOF hold target with `hold_aero_angles`.
     pub alpha: S,
-    /// Sideslip β (rad), 3-DOF attitude.
+    /// Sideslip β (rad): 3-DOF attitude, 6-DOF hold target with `hold_aero_angles`.
     pub beta: S,
-    /// Bank μ (rad), 3-DOF attitude.
+    /// Bank μ (rad): 3-DOF attitude, 6-DOF hold target with `hold_aero_angles`.
     pub mu: S,
     /// Throttle of the burning engines (fraction); 0 = off.
     pub throttle: S,
@@ -163,7 +190,15 @@ pub struct Controls<S: Scalar = f64> {
     /// inertial thrust direction). The roll about the axis is fixed by keeping the body y axis
     /// perpendicular to the Earth's axis ([`t_bn_from_thrust_axis`]).
     pub thrust_axis_i: Option<Vec3<Eci, S>>,
-    /// How the 6-DOF attitude hold acts (ignored in 3-DOF and without `euler`).
+    /// 6-DOF: the attitude hold tracks the aerodynamic angles (α, β, μ) instead of `euler`:
+    /// the target is T_BN,cmd = T_BK̄(α, β) · T_K̄K(μ) · T_KN(χ_a, γ_a) (eqs. 7–8) from the
+    /// current air-relative velocity, the 3-DOF's attitude (`t_bn_from_flight_angles`). An
+    /// error with `euler` as well ([`DynamicsError::HoldTargetAmbiguous`]) and at an
+    /// air-relative speed below [`AERO_HOLD_MIN_AIRSPEED_M_S`]
+    /// ([`DynamicsError::FlightPathUndefined`]). Ignored by the 3-DOF, which imposes (α, β, μ)
+    /// whenever `euler` and `thrust_axis_i` are `None`.
+    pub hold_aero_angles: bool,
+    /// How the 6-DOF attitude hold acts (ignored in 3-DOF and without a hold target).
     pub hold: AttitudeHold,
     /// RCS duty cycles in [0, 1] of the attached stages' thrusters, in stage then thruster
     /// order (at most [`MAX_RCS_THRUSTERS`]).
@@ -188,6 +223,14 @@ pub enum AttitudeHold {
     /// and held as duty cycles over the step (`sim::run`). The derivative itself adds no hold
     /// moment: the thrusters' forces and moments come from `Controls::rcs_duty`.
     Rcs,
+    /// Aerodynamic control surfaces: the hold's moment (natural frequency
+    /// [`SURFACE_HOLD_OMEGA_RAD_S`]) is allocated to the aerodynamic stage's surface
+    /// deflections by a weighted, redistributed pseudo-inverse of the exact effectiveness
+    /// ∂M/∂δ within the limits of the surfaces ([`surface_allocation`]), before every
+    /// derivative evaluation; `Controls::deflection` is the trim about which it deflects. Axes
+    /// the surfaces cannot reach get the least-squares solution's moment (none beyond the
+    /// aerodynamics').
+    Surfaces,
 }
 
 impl<S: Scalar> Controls<S> {
@@ -205,6 +248,7 @@ impl<S: Scalar> Controls<S> {
             moment_b: Vec3::zeros(),
             euler: None,
             thrust_axis_i: None,
+            hold_aero_angles: false,
             hold: AttitudeHold::IdealMoment,
             gust_n: Vec3::zeros(),
             rcs_duty: [z; MAX_RCS_THRUSTERS],
@@ -369,6 +413,19 @@ impl BodyConfig {
                 .aero_stage
                 .and_then(|k| self.stages.get(k))
                 .is_some_and(|st| st.aero.is_some())
+    }
+
+    /// The aerodynamic stage's coefficient build-up if it has control surfaces: what the
+    /// surface attitude hold ([`AttitudeHold::Surfaces`]) steers.
+    pub fn surface_database(&self) -> Option<&AeroDatabase> {
+        match self
+            .aero_stage
+            .and_then(|k| self.stages.get(k))
+            .and_then(|st| st.aero.as_ref())
+        {
+            Some(AeroModel::BuildUp(db)) if !db.surfaces.is_empty() => Some(db),
+            _ => None,
+        }
     }
 
     /// Mass properties at burning-tank propellant `m_prop` (kg).
@@ -802,6 +859,294 @@ pub const TVC_HOLD_OMEGA_RAD_S: f64 = 2.0;
 /// bandwidth must stay well below 1/step (ωₙ h = 0.04 at 0.02 s).
 pub const RCS_HOLD_OMEGA_RAD_S: f64 = 2.0;
 
+/// Natural frequency of the attitude hold through aerodynamic surfaces (rad/s): surface
+/// authority is moderate (the winged-cone's elevons give ~0.1 rad/s² per degree at q̄ ≈ 50 kPa,
+/// a few rad/s² at their ±20° stops), and real surface actuators have bandwidths of ~10–20
+/// rad/s, which the (here ideal) actuation must stay well below. 3 rad/s is a typical
+/// short-period bandwidth; the tracking lag of a flight path turning at γ̇ is 2γ̇/ωₙ.
+pub const SURFACE_HOLD_OMEGA_RAD_S: f64 = 3.0;
+
+/// Smallest air-relative speed (m/s) at which the attitude hold on aerodynamic angles takes
+/// its target from the air-relative flight path: below it the direction of v_air, and so the
+/// target attitude, is set by round-off and the wind model rather than by the flight (the
+/// flight path turns at ~g/V, beyond 1e4 rad/s), and the hold is an error
+/// ([`DynamicsError::FlightPathUndefined`]) rather than a silent convention.
+pub const AERO_HOLD_MIN_AIRSPEED_M_S: f64 = 1e-3;
+
+/// Smallest singular value of the scaled surface effectiveness (see [`surface_allocation`]),
+/// relative to the largest, that counts as a direction the surfaces control. The eigenvalues
+/// σ² of the 3×3 Gram matrix carry round-off of ~1e-16 σ²_max (σ ~ 1e-8 σ_max), below this
+/// floor; a direction with 1e-6 of the best authority would need 1e6 times the travel.
+pub const SURFACE_RANK_RTOL: f64 = 1e-6;
+
+/// The natural frequency of the hold through `hold` (rad/s).
+fn hold_omega(hold: AttitudeHold) -> f64 {
+    match hold {
+        AttitudeHold::IdealMoment => ATTITUDE_HOLD_OMEGA_RAD_S,
+        AttitudeHold::Tvc => TVC_HOLD_OMEGA_RAD_S,
+        AttitudeHold::Rcs => RCS_HOLD_OMEGA_RAD_S,
+        AttitudeHold::Surfaces => SURFACE_HOLD_OMEGA_RAD_S,
+    }
+}
+
+/// The attitude T_BN,cmd the 6-DOF hold tracks, `None` without one: `controls.euler`, or with
+/// `controls.hold_aero_angles` T_BK̄(α, β) · T_K̄K(μ) · T_KN(χ_a, γ_a) (eqs. 7–8) of the
+/// air-relative velocity `v_n − wind_n` — the function and inputs the 3-DOF's attitude uses
+/// ([`t_bn_from_flight_angles`]). Errors: both targets given; an air-relative speed below
+/// [`AERO_HOLD_MIN_AIRSPEED_M_S`] (the 3-DOF instead takes the `atan2` convention χ = γ = 0
+/// there, harmless for an attitude imposed for an instant, not for one a hold steers to).
+/// At γ_a = ±90° χ_a is the `atan2` value (as in the 3-DOF; see `kinematics::angles`).
+#[inline]
+fn hold_target<S: Scalar>(
+    controls: &Controls<S>,
+    v_n: &Vec3<Ned, S>,
+    wind_n: &Vec3<Ned, S>,
+) -> Result<Option<Rotation<Ned, Body, S>>, DynamicsError> {
+    match (&controls.euler, controls.hold_aero_angles) {
+        (None, false) => Ok(None),
+        (Some(e), false) => Ok(Some(e.to_rotation())),
+        (None, true) => aero_hold_target(controls, v_n, wind_n).map(Some),
+        (Some(_), true) => Err(DynamicsError::HoldTargetAmbiguous),
+    }
+}
+
+/// The aerodynamic-angle target of [`hold_target`]. Out of line: inlined, its code made the
+/// derivative of the other cases slower (by ~11 % in instructions on the NESC brick).
+#[inline(never)]
+fn aero_hold_target<S: Scalar>(
+    controls: &Controls<S>,
+    v_n: &Vec3<Ned, S>,
+    wind_n: &Vec3<Ned, S>,
+) -> Result<Rotation<Ned, Body, S>, DynamicsError> {
+    let fa = FlightPathAngles::from_v_ned(&(*v_n - *wind_n));
+    let v = fa.speed.value();
+    // NaN is an error too.
+    if v.is_nan() || v < AERO_HOLD_MIN_AIRSPEED_M_S {
+        return Err(DynamicsError::FlightPathUndefined(v));
+    }
+    Ok(t_bn_from_flight_angles(
+        fa.chi,
+        fa.gamma,
+        controls.mu,
+        controls.alpha,
+        controls.beta,
+    ))
+}
+
+/// The moment about the CG (N·m, in B) for which eq. 22b gives the angular acceleration
+/// `accel`: I·accel + ω × Iω + İω − M_C2 (eqs. 22b, 24; İ at its real part).
+#[inline]
+fn required_moment<S: Scalar>(
+    inertia: &Matrix3<S>,
+    i_dot: &Matrix3<f64>,
+    w_bi: &Vec3<Body, S>,
+    accel: &Vec3<Body, S>,
+    m_jet: &Vec3<Body, S>,
+) -> Vec3<Body, S> {
+    let iw = Vec3::<Body, S>::from_raw(*inertia * w_bi.into_raw());
+    Vec3::<Body, S>::from_raw(*inertia * accel.into_raw())
+        + w_bi.cross(&iw)
+        + Vec3::<Body, S>::from_raw(i_dot.map(S::c) * w_bi.into_raw())
+        - *m_jet
+}
+
+/// The hold law: the commanded angular acceleration (rad/s², in B) that tracks `target`
+/// critically damped at natural frequency `wn`. The error rotation
+/// R = T_BN,cmd · T_BNᵀ ≈ I − [φ×] (passive) says the body must turn by φ (in B), so
+/// ω̇_cmd = ωₙ² φ − 2ωₙ ω_BN, with ω_BN = ω_BI − T_BN ω_NI (eq. 21's rates relative to N).
+#[inline]
+fn hold_law<S: Scalar>(
+    target: &Rotation<Ned, Body, S>,
+    t_bn: &Rotation<Ned, Body, S>,
+    w_bn: &Vec3<Body, S>,
+    wn: f64,
+) -> Vec3<Body, S> {
+    let r = *target.matrix() * t_bn.matrix().transpose();
+    let h = S::c(0.5);
+    let phi = Vec3::<Body, S>::new(
+        (r[(1, 2)] - r[(2, 1)]) * h,
+        (r[(2, 0)] - r[(0, 2)]) * h,
+        (r[(0, 1)] - r[(1, 0)]) * h,
+    );
+    let wn = S::c(wn);
+    phi * (wn * wn) - *w_bn * (wn * S::c(2.0))
+}
+
+/// Surface deflections (rad) of the surface attitude hold: the scheduled deflections
+/// δ₀ = `at.deflection` (at their limits) plus the allocation of the moment `need` (N·m, in B,
+/// about the CG `cg_b`) still missing at δ₀,
+/// δ = δ₀ + H (B H)⁺ ΔM, B = ∂M_aero/∂δ (eq. 33 with the MRP → CG transfer, through the
+/// build-up of eq. 35) at `at`, H = diag of the surfaces' half travels (the weighting: each
+/// surface moves in proportion to its travel). B is exact — the database evaluated once on
+/// dual numbers seeded on the deflections, at the real parts of `at` — and enters as a
+/// constant (its derivatives are not propagated, as for İ), while ΔM keeps those of the
+/// scalar. The pseudo-inverse is taken through the 3×3 Gram matrix (B H)(B H)ᵀ, dropping
+/// directions below [`SURFACE_RANK_RTOL`]: with rank < 3 (say an elevator alone) the
+/// uncontrollable axes get what the least-squares solution gives (none of their moment), and
+/// without authority (q̄ = 0) δ = δ₀. Limits by redistribution: surfaces the solution drives
+/// past a stop are fixed there, their moment is taken off ΔM and the rest re-allocated to the
+/// free surfaces (at most one round per surface). Allocation-free (stack arrays of
+/// [`MAX_SURFACES`]).
+///
+/// # Errors
+/// The database's evaluation errors ([`DynamicsError::Aero`]).
+pub fn surface_allocation<S: Scalar>(
+    db: &AeroDatabase,
+    at: &AeroInput<S>,
+    cg_b: &Vec3<Body, S>,
+    need: &Vec3<Body, S>,
+) -> Result<[S; MAX_SURFACES], DynamicsError> {
+    let n = db.surfaces.len().min(MAX_SURFACES);
+    let mut delta0 = at.deflection;
+    for (d, surf) in delta0.iter_mut().zip(&db.surfaces) {
+        *d = d.clamped(surf.limits_rad[0], surf.limits_rad[1]);
+    }
+    let b =
+        surface_effectiveness(db, at, cg_b, &delta0).map_err(|e| DynamicsError::Aero(e.into()))?;
+    // Scaled columns B H and the free (not yet saturated, movable) surfaces.
+    let mut cols = [nalgebra::Vector3::<f64>::zeros(); MAX_SURFACES];
+    let mut free = [false; MAX_SURFACES];
+    for (i, surf) in db.surfaces.iter().enumerate().take(n) {
+        let [lo, hi] = surf.limits_rad;
+        let half = 0.5 * (hi - lo);
+        cols[i] = nalgebra::Vector3::new(b[0][i], b[1][i], b[2][i]) * half;
+        free[i] = half > 0.0;
+    }
+    let mut out = delta0;
+    let mut rem = *need;
+    for _ in 0..=n {
+        let mut gram = Matrix3::<f64>::zeros();
+        for (c, _) in cols.iter().zip(&free).take(n).filter(|(_, f)| **f) {
+            gram += c * c.transpose();
+        }
+        if !gram.iter().all(|g| g.is_finite()) {
+            // No silent trim: a non-finite effectiveness makes the deflections (and so the
+            // aerodynamics' evaluation) fail explicitly.
+            for (d, _) in out.iter_mut().zip(&free).take(n).filter(|(_, f)| **f) {
+                *d = S::c(f64::NAN);
+            }
+            break;
+        }
+        let Some(gram_pinv) = psd3_pseudo_inverse(&gram) else {
+            break; // no authority left: the free surfaces stay at δ₀
+        };
+        // Candidates of the free surfaces for the same request; then every one past a stop is
+        // fixed there, its moment taken off the request, and the rest re-allocated.
+        let mut stops = [None; MAX_SURFACES];
+        for i in 0..n {
+            if !free[i] {
+                continue;
+            }
+            let [lo, hi] = db.surfaces[i].limits_rad;
+            // Row i of H (B H)ᵀ ((B H)(B H)ᵀ)⁺ (rad per N·m).
+            let p = gram_pinv * cols[i] * (0.5 * (hi - lo));
+            let d = delta0[i] + rem.x() * p[0] + rem.y() * p[1] + rem.z() * p[2];
+            out[i] = d;
+            stops[i] = if d.value() > hi {
+                Some(hi)
+            } else if d.value() < lo {
+                Some(lo)
+            } else {
+                None
+            };
+        }
+        if stops.iter().all(Option::is_none) {
+            break;
+        }
+        for i in 0..n {
+            if let Some(stop) = stops[i] {
+                out[i] = S::c(stop);
+                free[i] = false;
+                let dd = S::c(stop) - delta0[i];
+                rem -= Vec3::new(dd * b[0][i], dd * b[1][i], dd * b[2][i]);
+            } else if free[i] {
+                out[i] = delta0[i];
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// `B[axis][surface] = ∂M_cg/∂δ` (N·m/rad, axes of B) of the database at the real parts of
+/// `at` with deflections `delta0`: one evaluation on dual numbers seeded on the deflections.
+fn surface_effectiveness<S: Scalar>(
+    db: &AeroDatabase,
+    at: &AeroInput<S>,
+    cg_b: &Vec3<Body, S>,
+    delta0: &[S; MAX_SURFACES],
+) -> Result<[[f64; MAX_SURFACES]; 3], crate::vehicle::aero::AeroError> {
+    // As many derivative directions as the database has surfaces (the dual numbers' cost grows
+    // with their width): the usual sets of one to four surfaces, else the most.
+    match db.surfaces.len() {
+        0 | 1 => surface_effectiveness_n::<S, 1>(db, at, cg_b, delta0),
+        2 => surface_effectiveness_n::<S, 2>(db, at, cg_b, delta0),
+        3 => surface_effectiveness_n::<S, 3>(db, at, cg_b, delta0),
+        4 => surface_effectiveness_n::<S, 4>(db, at, cg_b, delta0),
+        _ => surface_effectiveness_n::<S, MAX_SURFACES>(db, at, cg_b, delta0),
+    }
+}
+
+/// [`surface_effectiveness`] on dual numbers of `N ≥ surfaces` derivative directions.
+fn surface_effectiveness_n<S: Scalar, const N: usize>(
+    db: &AeroDatabase,
+    at: &AeroInput<S>,
+    cg_b: &Vec3<Body, S>,
+    delta0: &[S; MAX_SURFACES],
+) -> Result<[[f64; MAX_SURFACES]; 3], crate::vehicle::aero::AeroError> {
+    type D<const N: usize> = num_dual::DualSVec64<N>;
+    let re = |x: S| D::<N>::from_re(x.value());
+    let mut deflection = [D::<N>::from_re(0.0); MAX_SURFACES];
+    for (i, (d, d0)) in deflection.iter_mut().zip(delta0).enumerate() {
+        *d = if i < db.surfaces.len().min(N) {
+            re(*d0).derivative(i)
+        } else {
+            re(*d0)
+        };
+    }
+    let input = AeroInput {
+        mach: re(at.mach),
+        alpha: re(at.alpha),
+        beta: re(at.beta),
+        airspeed: re(at.airspeed),
+        qbar: re(at.qbar),
+        altitude: re(at.altitude),
+        reynolds: re(at.reynolds),
+        omega_b: at.omega_b.re().lift(),
+        deflection,
+    };
+    let m = db.evaluate(&input, &cg_b.re().lift())?.moment_cg_b;
+    let mut b = [[0.0; MAX_SURFACES]; 3];
+    for (row, c) in b.iter_mut().zip([m.x(), m.y(), m.z()]) {
+        if let Some(e) = &c.eps.0 {
+            for (bij, eij) in row.iter_mut().zip(e.iter()) {
+                *bij = *eij;
+            }
+        }
+    }
+    Ok(b)
+}
+
+/// Moore–Penrose pseudo-inverse of a symmetric positive semi-definite 3×3 matrix by its
+/// eigen-decomposition, eigenvalues below `SURFACE_RANK_RTOL²` of the largest dropped; `None`
+/// if the largest is not positive.
+fn psd3_pseudo_inverse(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let eig = nalgebra::SymmetricEigen::new(*a);
+    let max = eig.eigenvalues.max();
+    if max.is_nan() || max <= 0.0 {
+        return None;
+    }
+    let floor = SURFACE_RANK_RTOL * SURFACE_RANK_RTOL * max;
+    let mut p = Matrix3::zeros();
+    for k in 0..3 {
+        let l = eig.eigenvalues[k];
+        if l > floor {
+            let v = eig.eigenvectors.column(k);
+            p += v * v.transpose() / l;
+        }
+    }
+    Some(p)
+}
+
 /// ω_NI^N at the evaluated state.
 fn omega_ni_ned_now<S: Scalar>(
     env: &Environment,
@@ -832,12 +1177,20 @@ pub struct SixDof {
 
 impl SixDof {
     /// State derivative and the evaluation behind it.
+    #[inline]
     pub fn evaluate<S: Scalar>(
         &self,
         t: S,
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
+        let steered;
+        let controls = if controls.hold == AttitudeHold::Surfaces {
+            steered = self.surface_hold_controls(t, x, controls)?;
+            &steered
+        } else {
+            controls
+        };
         self.evaluate_impl::<S, true>(t, x, controls)
     }
 
@@ -847,13 +1200,125 @@ impl SixDof {
     /// when no environment component needs them ([`Environment::needs_angles`]), latitude and
     /// longitude (their sines and cosines are used). Altitude, forces, moments and mass are
     /// always there.
+    #[inline]
     pub fn evaluate_rates<S: Scalar>(
         &self,
         t: S,
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
+        let steered;
+        let controls = if controls.hold == AttitudeHold::Surfaces {
+            steered = self.surface_hold_controls(t, x, controls)?;
+            &steered
+        } else {
+            controls
+        };
         self.evaluate_impl::<S, false>(t, x, controls)
+    }
+
+    /// The surface deflections (rad) flown at `(t, x)`: those the surface attitude hold
+    /// ([`AttitudeHold::Surfaces`]) steers in [`SixDof::evaluate`] (within the surfaces'
+    /// limits), `None` when that hold does not steer them (another actuator, no hold target,
+    /// no surfaces or no airspeed): then the commanded `controls.deflection` (at the limits)
+    /// are flown.
+    ///
+    /// # Errors
+    /// Those of [`SixDof::evaluate`].
+    pub fn hold_deflections(
+        &self,
+        t: f64,
+        x: &SVector<f64, 14>,
+        controls: &Controls<f64>,
+    ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
+        if controls.hold != AttitudeHold::Surfaces {
+            return Ok(None);
+        }
+        self.surface_hold_deflections(t, x, controls)
+    }
+
+    /// The controls the derivative is evaluated with under the surface hold: the deflections
+    /// it steers ([`SixDof::surface_hold_deflections`]) and no hold target left (the hold acts
+    /// through the deflections alone). Out of line, before the evaluation: the derivative of
+    /// every other case is compiled as it was (the hold's code inside it cost the NESC brick
+    /// ~3 % in instructions).
+    #[inline(never)]
+    fn surface_hold_controls<S: Scalar>(
+        &self,
+        t: S,
+        x: &SVector<S, 14>,
+        controls: &Controls<S>,
+    ) -> Result<Controls<S>, DynamicsError> {
+        let mut c = *controls;
+        if let Some(d) = self.surface_hold_deflections(t, x, controls)? {
+            c.deflection = d;
+        }
+        c.euler = None;
+        c.hold_aero_angles = false;
+        Ok(c)
+    }
+
+    /// The surface hold's deflections at `(t, x)`, `None` without a hold target, surfaces or
+    /// airspeed: the moment the hold asks for (eq. 22b: I ω̇_cmd + ω × Iω + İω − M_C2) beyond
+    /// what every source gives at the scheduled deflections `controls.deflection`, allocated
+    /// by [`surface_allocation`] at this flight condition. The same environment, forces and
+    /// hold law as the derivative (`evaluate_rates` computes bitwise the same forces).
+    fn surface_hold_deflections<S: Scalar>(
+        &self,
+        t: S,
+        x: &SVector<S, 14>,
+        controls: &Controls<S>,
+    ) -> Result<Option<[S; MAX_SURFACES]>, DynamicsError> {
+        let Some(db) = self.body.surface_database() else {
+            return Ok(None);
+        };
+        let r_e = Vec3::<Ecef, S>::new(x[0], x[1], x[2]);
+        let v_n = Vec3::<Ned, S>::new(x[3], x[4], x[5]);
+        let q = Quat::<Ned, Body, S>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
+        let w_bi = Vec3::<Body, S>::new(x[10], x[11], x[12]);
+        let m_prop = x[13];
+        let t_bn = q.to_rotation();
+        let s = self
+            .env
+            .evaluate_for_rates(t, &r_e, None, &controls.gust_n, true)?; // surfaces: air data needed
+        let Some(target) = hold_target(controls, &v_n, &s.wind_n)? else {
+            return Ok(None);
+        };
+        let fr = frame_rates(&self.env, &s.fix, &v_n);
+        let w_be = w_bi - t_bn * fr.w_ei;
+        let (ev, props, moment_b, m_jet) = forces::<S, false>(
+            &s,
+            &self.body,
+            &v_n,
+            m_prop,
+            Attitude::State(&t_bn),
+            controls,
+            &w_be,
+            &w_bi,
+        )?;
+        if ev.aero_angles.airspeed.value().is_nan() || ev.aero_angles.airspeed.value() <= 0.0 {
+            return Ok(None);
+        }
+        let accel = hold_law(
+            &target,
+            &t_bn,
+            &(w_bi - t_bn * fr.w_ni),
+            hold_omega(controls.hold),
+        );
+        let i_dot = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
+        let need = required_moment(&props.inertia_cg.0, &i_dot, &w_bi, &accel, &m_jet) - moment_b;
+        let at = AeroInput {
+            mach: ev.mach,
+            alpha: ev.aero_angles.alpha,
+            beta: ev.aero_angles.beta,
+            airspeed: ev.aero_angles.airspeed,
+            qbar: ev.qbar,
+            altitude: s.altitude,
+            reynolds: S::c(0.0),
+            omega_b: w_be,
+            deflection: controls.deflection,
+        };
+        Ok(Some(surface_allocation(db, &at, &props.cg_b, &need)?))
     }
 
     #[inline]
@@ -892,34 +1357,21 @@ impl SixDof {
             &w_bi,
         )?;
         // The attitude hold's commanded angular acceleration (critically damped tracking of the
-        // commanded T_BN, natural frequency ATTITUDE_HOLD_OMEGA_RAD_S). Error rotation
-        // R = T_BN,cmd · T_BNᵀ ≈ I − [φ×] (passive), so the body must turn by φ (in B).
-        let hold_accel = controls.euler.as_ref().map(|target| {
-            let r = *target.to_rotation().matrix() * t_bn.matrix().transpose();
-            let h = S::c(0.5);
-            let phi = Vec3::<Body, S>::new(
-                (r[(1, 2)] - r[(2, 1)]) * h,
-                (r[(2, 0)] - r[(0, 2)]) * h,
-                (r[(0, 1)] - r[(1, 0)]) * h,
-            );
-            let wn = S::c(match controls.hold {
-                AttitudeHold::IdealMoment => ATTITUDE_HOLD_OMEGA_RAD_S,
-                AttitudeHold::Tvc => TVC_HOLD_OMEGA_RAD_S,
-                AttitudeHold::Rcs => RCS_HOLD_OMEGA_RAD_S,
-            });
-            let w_bn_now = w_bi - t_bn * fr.w_ni;
-            phi * (wn * wn) - w_bn_now * (wn * S::c(2.0))
+        // commanded T_BN: Euler angles, or (α, β, μ) on the air-relative flight path).
+        let hold_accel = hold_target(controls, &v_n, &s.wind_n)?.map(|target| {
+            hold_law(
+                &target,
+                &t_bn,
+                &(w_bi - t_bn * fr.w_ni),
+                hold_omega(controls.hold),
+            )
         });
         let inertia0 = props.inertia_cg.0;
         let i_dot0 = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
         // Moment the hold asks for in total: I·accel + ω × Iω + İω − M_jet (so that eq. 22b
         // gives exactly the commanded acceleration).
         let required = |accel: &Vec3<Body, S>, m_jet: &Vec3<Body, S>| {
-            let iw = Vec3::<Body, S>::from_raw(inertia0 * w_bi.into_raw());
-            Vec3::<Body, S>::from_raw(inertia0 * accel.into_raw())
-                + w_bi.cross(&iw)
-                + Vec3::<Body, S>::from_raw(i_dot0.map(S::c) * w_bi.into_raw())
-                - *m_jet
+            required_moment(&inertia0, &i_dot0, &w_bi, accel, m_jet)
         };
         let mut roll_moment = S::c(0.0);
         if let (Some(accel), AttitudeHold::Tvc) = (&hold_accel, controls.hold)
@@ -989,6 +1441,9 @@ impl SixDof {
             }
             // RCS: the thrusters' duty cycles (set by the simulator) are in `moment_b`.
             (Some(_), AttitudeHold::Rcs) => {}
+            // Surfaces: steered before the evaluation, which then has no target left
+            // (`surface_hold_controls`); the deflections' moment is in `moment_b`.
+            (Some(_), AttitudeHold::Surfaces) => {}
             (None, _) => {}
         }
         let w_dot = match crate::math::inverse3(&inertia) {
@@ -1027,10 +1482,10 @@ impl SixDof {
     /// The body moment about the CG (N·m), beyond every other source (aerodynamics, thrust,
     /// `controls.moment_b`, RCS duty cycles already commanded are left out), that makes
     /// eq. 22b give exactly the attitude hold's commanded angular acceleration for the
-    /// commanded attitude `controls.euler` (critically damped, natural frequency by
-    /// `controls.hold`); `None` without a commanded attitude. `I (ω̇_hold − ω̇_free)` with
-    /// ω̇_hold the hold law's acceleration and ω̇_free that of eq. 22b without any hold and
-    /// without RCS (so it is what an RCS allocation must deliver).
+    /// commanded attitude (`controls.euler` or, with `hold_aero_angles`, (α, β, μ); critically
+    /// damped, natural frequency by `controls.hold`); `None` without a commanded attitude.
+    /// `I (ω̇_hold − ω̇_free)` with ω̇_hold the hold law's acceleration and ω̇_free that of
+    /// eq. 22b without any hold and without RCS (so it is what an RCS allocation must deliver).
     ///
     /// # Errors
     /// Those of [`SixDof::evaluate`].
@@ -1040,13 +1495,14 @@ impl SixDof {
         x: &SVector<f64, 14>,
         controls: &Controls<f64>,
     ) -> Result<Option<Vec3<Body>>, DynamicsError> {
-        if controls.euler.is_none() {
+        if controls.euler.is_none() && !controls.hold_aero_angles {
             return Ok(None);
         }
         let accel = self.hold_acceleration(t, x, controls)?;
         let mut c = *controls;
         c.rcs_duty = [0.0; MAX_RCS_THRUSTERS];
         c.euler = None;
+        c.hold_aero_angles = false;
         let (d_free, _) = self.evaluate_rates(t, x, &c)?;
         let inertia = self.body.mass_properties(x[13])?.inertia_cg.0;
         let dw = nalgebra::Vector3::new(
@@ -1065,9 +1521,6 @@ impl SixDof {
         x: &SVector<f64, 14>,
         controls: &Controls<f64>,
     ) -> Result<Vec3<Body>, DynamicsError> {
-        let Some(target) = controls.euler else {
-            return Ok(Vec3::zeros());
-        };
         let r_e = Vec3::<Ecef>::new(x[0], x[1], x[2]);
         let v_n = Vec3::<Ned>::new(x[3], x[4], x[5]);
         let q = Quat::<Ned, Body>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
@@ -1076,20 +1529,16 @@ impl SixDof {
         let s =
             self.env
                 .evaluate_for_rates(t, &r_e, None, &controls.gust_n, self.body.needs_air())?;
-        let fr = frame_rates(&self.env, &s.fix, &v_n);
-        let r = *target.to_rotation().matrix() * t_bn.matrix().transpose();
-        let phi = Vec3::<Body>::new(
-            (r[(1, 2)] - r[(2, 1)]) * 0.5,
-            (r[(2, 0)] - r[(0, 2)]) * 0.5,
-            (r[(0, 1)] - r[(1, 0)]) * 0.5,
-        );
-        let wn = match controls.hold {
-            AttitudeHold::IdealMoment => ATTITUDE_HOLD_OMEGA_RAD_S,
-            AttitudeHold::Tvc => TVC_HOLD_OMEGA_RAD_S,
-            AttitudeHold::Rcs => RCS_HOLD_OMEGA_RAD_S,
+        let Some(target) = hold_target(controls, &v_n, &s.wind_n)? else {
+            return Ok(Vec3::zeros());
         };
-        let w_bn_now = w_bi - t_bn * fr.w_ni;
-        Ok(phi * (wn * wn) - w_bn_now * (wn * 2.0))
+        let fr = frame_rates(&self.env, &s.fix, &v_n);
+        Ok(hold_law(
+            &target,
+            &t_bn,
+            &(w_bi - t_bn * fr.w_ni),
+            hold_omega(controls.hold),
+        ))
     }
 
     /// İ about the CG at `m_prop` for a propellant rate `m_prop_rate` (kg/s), by forward
@@ -1151,5 +1600,22 @@ impl SixDofEuler {
             ]),
             ev,
         ))
+    }
+
+    /// [`SixDof::hold_deflections`] at the Euler-angle state.
+    ///
+    /// # Errors
+    /// Those of [`SixDof::evaluate`].
+    pub fn hold_deflections(
+        &self,
+        t: f64,
+        x: &SVector<f64, 13>,
+        controls: &Controls<f64>,
+    ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
+        let q = EulerAngles::new(x[6], x[7], x[8]).to_quat().components();
+        let xq = SVector::<f64, 14>::from([
+            x[0], x[1], x[2], x[3], x[4], x[5], q[0], q[1], q[2], q[3], x[9], x[10], x[11], x[12],
+        ]);
+        self.0.hold_deflections(t, &xq, controls)
     }
 }
