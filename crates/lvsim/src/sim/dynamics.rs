@@ -499,7 +499,7 @@ fn lift_props<S: Scalar>(p: &MassProperties<f64>) -> MassProperties<S> {
 /// in the [`Evaluation`]: the flight-path angles, and without aerodynamics the aerodynamic
 /// angles, Mach and dynamic pressure.
 #[allow(clippy::type_complexity)]
-#[inline]
+#[inline(always)]
 fn forces<S: Scalar, const OUT: bool>(
     s: &crate::env::environment::EnvironmentSample<S>,
     body: &BodyConfig,

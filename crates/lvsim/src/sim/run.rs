@@ -760,8 +760,8 @@ impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M> {
         if let Some(d) = self.rcs_held.get() {
             c.rcs_duty = d;
         }
-        let (dx, ev) = self.model.rates(t, x, &c)?;
-        self.alt_cache.set(x.as_slice(), ev.alt);
+        let (dx, alt) = self.model.rates(t, x, &c)?;
+        self.alt_cache.set(x.as_slice(), alt);
         Ok(dx)
     }
 }
@@ -809,15 +809,16 @@ trait Model<const N: usize> {
         x: &SVector<f64, N>,
         c: &Controls,
     ) -> Result<(SVector<f64, N>, Evaluation), DynamicsError>;
-    /// The derivative for the integrator: bitwise that of `evaluate`, the evaluation may leave
-    /// output-only quantities NaN (`SixDof::evaluate_rates`); its altitude is always valid.
+    /// The derivative for the integrator (bitwise that of `evaluate`) and the geodetic
+    /// altitude (m) of the evaluation: all the integrator needs, so the evaluation record
+    /// (`SixDof::evaluate_rates`) is not moved out of the model.
     fn rates(
         &self,
         t: f64,
         x: &SVector<f64, N>,
         c: &Controls,
-    ) -> Result<(SVector<f64, N>, Evaluation), DynamicsError> {
-        self.evaluate(t, x, c)
+    ) -> Result<(SVector<f64, N>, f64), DynamicsError> {
+        self.evaluate(t, x, c).map(|(dx, ev)| (dx, ev.alt))
     }
     /// The moment the attitude hold asks of an RCS (`SixDof::hold_moment_request`); `None`
     /// for models without rotational dynamics or without a commanded attitude.
@@ -860,8 +861,8 @@ impl Model<7> for ThreeDof {
         t: f64,
         x: &SVector<f64, 7>,
         c: &Controls,
-    ) -> Result<(SVector<f64, 7>, Evaluation), DynamicsError> {
-        ThreeDof::evaluate_rates(self, t, x, c)
+    ) -> Result<(SVector<f64, 7>, f64), DynamicsError> {
+        ThreeDof::evaluate_rates(self, t, x, c).map(|(dx, ev)| (dx, ev.alt))
     }
     fn euler_and_rates(&self, _x: &SVector<f64, 7>, ev: &Evaluation) -> (EulerAngles, Vec3<Body>) {
         // The imposed attitude; rates are not states of the point-mass model.
@@ -896,8 +897,8 @@ impl Model<14> for SixDof {
         t: f64,
         x: &SVector<f64, 14>,
         c: &Controls,
-    ) -> Result<(SVector<f64, 14>, Evaluation), DynamicsError> {
-        SixDof::evaluate_rates(self, t, x, c)
+    ) -> Result<(SVector<f64, 14>, f64), DynamicsError> {
+        SixDof::evaluate_rates(self, t, x, c).map(|(dx, ev)| (dx, ev.alt))
     }
     fn hold_moment_request(
         &self,
@@ -1087,8 +1088,44 @@ fn write_row<const N: usize, M: Model<N>>(
     for (id, val) in sig.ids.iter().zip(v) {
         r.set(*id, val);
     }
-    // Surface deflections as flown (commanded, or steered by the surface attitude hold;
-    // limited by the surface's stops); NaN for surfaces of databases not flying in this phase.
+    if !sig.surfaces.is_empty() {
+        surface_columns(m, sig, law, t, t_phase0, x, ctx, &mut r)?;
+    }
+    for (name, id) in &sig.tanks {
+        let attached = ctx
+            .body
+            .stages
+            .iter()
+            .any(|s| s.tanks.iter().any(|t| &t.tank.name == name));
+        let v = if !attached {
+            f64::NAN
+        } else if ctx.burning == Some(name.as_str()) {
+            M::propellant(x)
+        } else {
+            ctx.loads
+                .iter()
+                .find(|(n, _)| n == name)
+                .map_or(f64::NAN, |(_, m)| *m)
+        };
+        r.set(*id, v);
+    }
+    Ok(r)
+}
+
+/// The surface deflections of a row as flown (commanded, or steered by the surface attitude
+/// hold; limited by the surface's stops); NaN for surfaces of databases not flying in this
+/// phase.
+#[allow(clippy::too_many_arguments)]
+fn surface_columns<const N: usize, M: Model<N>>(
+    m: &M,
+    sig: &Signals,
+    law: &ControlLaw,
+    t: f64,
+    t_phase0: f64,
+    x: &SVector<f64, N>,
+    ctx: &RowContext<'_>,
+    r: &mut Record,
+) -> Result<(), StepError> {
     let mut c = law.controls_at(m.env(), t, t - t_phase0, x.as_slice())?;
     if c.hold == AttitudeHold::Surfaces {
         c.gust_n = ctx.gust_n;
@@ -1116,25 +1153,7 @@ fn write_row<const N: usize, M: Model<N>>(
             .unwrap_or(f64::NAN);
         r.set(*id, v);
     }
-    for (name, id) in &sig.tanks {
-        let attached = ctx
-            .body
-            .stages
-            .iter()
-            .any(|s| s.tanks.iter().any(|t| &t.tank.name == name));
-        let v = if !attached {
-            f64::NAN
-        } else if ctx.burning == Some(name.as_str()) {
-            M::propellant(x)
-        } else {
-            ctx.loads
-                .iter()
-                .find(|(n, _)| n == name)
-                .map_or(f64::NAN, |(_, m)| *m)
-        };
-        r.set(*id, v);
-    }
-    Ok(r)
+    Ok(())
 }
 
 /// The integrator of a phase (static dispatch over the methods a case file can choose).
@@ -1528,7 +1547,7 @@ where
                 break;
             }
         };
-        let mut directions = [Direction::Either; MAX_EVENTS];
+        let mut directions = [Direction::Off; MAX_EVENTS];
         for (k, e) in phase.ends.iter().enumerate().take(MAX_EVENTS - 1) {
             directions[k] = e.direction;
         }
@@ -1621,15 +1640,35 @@ where
             let outcome = match (dryden.as_mut(), rcs_hold.as_ref()) {
                 (None, None) => {
                     let before = integ.stats();
-                    let o = integrate_to_event(
-                        &mut integ,
-                        &mut sys,
-                        &mut detector,
-                        &mut g,
-                        t,
-                        &x,
-                        t_sample,
-                    );
+                    // Dispatched once per call, so the step loop runs on the concrete method
+                    // (its own dense output, not the largest variant of `AnyDense`, is what
+                    // each step carries).
+                    let o = match &mut integ {
+                        AnyIntegrator::Rk4(i) => {
+                            integrate_to_event(i, &mut sys, &mut detector, &mut g, t, &x, t_sample)
+                        }
+                        AnyIntegrator::Adams(i) => {
+                            integrate_to_event(i, &mut sys, &mut detector, &mut g, t, &x, t_sample)
+                        }
+                        AnyIntegrator::Dopri5(i) => integrate_to_event(
+                            &mut **i,
+                            &mut sys,
+                            &mut detector,
+                            &mut g,
+                            t,
+                            &x,
+                            t_sample,
+                        ),
+                        AnyIntegrator::Dop853(i) => integrate_to_event(
+                            &mut **i,
+                            &mut sys,
+                            &mut detector,
+                            &mut g,
+                            t,
+                            &x,
+                            t_sample,
+                        ),
+                    };
                     let after = integ.stats();
                     steps += after.accepted - before.accepted;
                     evaluations += after.evaluations - before.evaluations;

@@ -117,8 +117,11 @@ pub struct Adams<const N: usize> {
     /// Current grid point and its state.
     t_g: f64,
     x_g: SVector<f64, N>,
-    /// `f_k, f_{k−1}, f_{k−2}, f_{k−3}` at the grid points (first `n_hist` valid).
+    /// `f_k, f_{k−1}, f_{k−2}, f_{k−3}` at the grid points (first `n_hist` valid), as a ring:
+    /// `f_{k−j}` is `f[(head − j) mod 4]` ([`Adams::fk`]), so a new grid point overwrites one
+    /// slot instead of shifting all four.
     f: [SVector<f64, N>; 4],
+    head: usize,
     n_hist: usize,
     /// The state the last step returned (continuation test).
     last: Option<(f64, SVector<f64, N>)>,
@@ -144,6 +147,7 @@ impl<const N: usize> Adams<N> {
             t_g: 0.0,
             x_g: SVector::zeros(),
             f: [SVector::zeros(); 4],
+            head: 0,
             n_hist: 0,
             last: None,
             stats: Stats::default(),
@@ -173,21 +177,39 @@ impl<const N: usize> Adams<N> {
             })
     }
 
+    /// `f_{k−j}`, `j` in 0..4.
+    #[inline(always)]
+    fn fk(&self, j: usize) -> &SVector<f64, N> {
+        &self.f[(self.head + 4 - j) & 3]
+    }
+
+    /// Start a new history with `f_k` only.
+    fn restart_history(&mut self, f0: SVector<f64, N>) {
+        self.head = 0;
+        self.f[0] = f0;
+        self.n_hist = 1;
+    }
+
     fn push(&mut self, f1: SVector<f64, N>) {
-        self.f = [f1, self.f[0], self.f[1], self.f[2]];
+        self.head = (self.head + 1) & 3;
+        self.f[self.head] = f1;
         self.n_hist = (self.n_hist + 1).min(4);
     }
 
     fn poly(&self, s: f64) -> SVector<f64, N> {
         let w = integrated_weights(&AB_NODES, s);
         self.x_g
-            + (self.f[0] * w[0] + self.f[1] * w[1] + self.f[2] * w[2] + self.f[3] * w[3]) * self.h
+            + (self.fk(0) * w[0] + self.fk(1) * w[1] + self.fk(2) * w[2] + self.fk(3) * w[3])
+                * self.h
     }
 }
 
 impl<const N: usize> Integrator<N> for Adams<N> {
     type Dense = AdamsDense<N>;
 
+    // Inlined into the caller's step loop: the step (with its dense output) is then built in
+    // place instead of being moved out of the `Result` (measured: fewer instructions per step).
+    #[inline(always)]
     fn step<S: OdeSystem<N>>(
         &mut self,
         sys: &mut S,
@@ -200,12 +222,12 @@ impl<const N: usize> Integrator<N> for Adams<N> {
         if !self.continues(t, x) {
             self.t_g = t;
             self.x_g = *x;
-            self.f[0] = eval(sys, &mut self.stats, t, x, t, x)?;
-            self.n_hist = 1;
+            let f0 = eval(sys, &mut self.stats, t, x, t, x)?;
+            self.restart_history(f0);
         }
         if self.n_hist < 4 {
             // Start-up by RK4 (always from a grid point: sub-steps need a full history).
-            let f0 = self.f[0];
+            let f0 = *self.fk(0);
             let remaining = t_end - t;
             let (hh, t1, on_grid) = if remaining <= h * (1.0 + GRID_TOL) {
                 (remaining, t_end, remaining >= h * (1.0 - GRID_TOL))
@@ -226,8 +248,7 @@ impl<const N: usize> Integrator<N> for Adams<N> {
             if on_grid {
                 self.push(f1);
             } else {
-                self.f[0] = f1;
-                self.n_hist = 1;
+                self.restart_history(f1);
             }
             self.t_g = t1;
             self.x_g = x1;
@@ -264,6 +285,7 @@ impl<const N: usize> Integrator<N> for Adams<N> {
                     h,
                     x_g: self.x_g,
                     f: self.f,
+                    head: self.head,
                     nodes: AB_NODES,
                     s_a,
                     gap: SVector::zeros(),
@@ -275,21 +297,29 @@ impl<const N: usize> Integrator<N> for Adams<N> {
         } else {
             self.t_g + h
         };
-        let [f0, f1, f2, f3] = self.f;
+        // Field borrows (not `fk`), so that the statistics can be borrowed mutably below.
+        let (ring, hd) = (&self.f, self.head);
+        let (f0, f1, f2, f3) = (
+            &ring[hd],
+            &ring[(hd + 3) & 3],
+            &ring[(hd + 2) & 3],
+            &ring[(hd + 1) & 3],
+        );
         let xp = self.x_g + (f0 * AB4[0] + f1 * AB4[1] + f2 * AB4[2] + f3 * AB4[3]) * h;
         if let Some(c) = first_non_finite(&xp) {
             return Err(non_finite(t, x, t1, NonFiniteKind::State, c));
         }
         let st = &mut self.stats;
-        let (x1, dense_f, nodes, gap) = match self.method {
-            AdamsMethod::Ab4 => (xp, self.f, AB_NODES, SVector::zeros()),
+        let (x1, dense_f, dense_head, nodes, gap) = match self.method {
+            AdamsMethod::Ab4 => (xp, self.f, self.head, AB_NODES, SVector::zeros()),
             AdamsMethod::Abm4 => {
                 let fp = eval(sys, st, t, x, t1, &xp)?;
                 let xc = self.x_g + (fp * AM4[0] + f0 * AM4[1] + f1 * AM4[2] + f2 * AM4[3]) * h;
                 if let Some(c) = first_non_finite(&xc) {
                     return Err(non_finite(t, x, t1, NonFiniteKind::State, c));
                 }
-                let fs = [fp, f0, f1, f2];
+                // [fp, f_k, f_{k−1}, f_{k−2}] as a ring with head 0.
+                let fs = [fp, *f2, *f1, *f0];
                 // Continuity with a sub-step that ended inside this interval (module docs).
                 let gap = if s_a > 0.0 {
                     let w = integrated_weights(&AM_NODES, s_a);
@@ -298,7 +328,7 @@ impl<const N: usize> Integrator<N> for Adams<N> {
                 } else {
                     SVector::zeros()
                 };
-                (xc, fs, AM_NODES, gap)
+                (xc, fs, 0, AM_NODES, gap)
             }
         };
         let f_new = eval(sys, st, t, x, t1, &x1)?;
@@ -310,6 +340,7 @@ impl<const N: usize> Integrator<N> for Adams<N> {
             h,
             x_g: self.x_g,
             f: dense_f,
+            head: dense_head,
             nodes,
             s_a,
             gap,
@@ -358,7 +389,9 @@ pub struct AdamsPoly<const N: usize> {
     t_g: f64,
     h: f64,
     x_g: SVector<f64, N>,
+    /// The four derivatives as a ring (as in [`Adams`]): node `j` is `f[(head − j) mod 4]`.
     f: [SVector<f64, N>; 4],
+    head: usize,
     nodes: [f64; 4],
     /// Start of the piece in grid units, and the blended offset there (ABM4 only).
     s_a: f64,
@@ -394,8 +427,8 @@ impl<const N: usize> DenseOutput<N> for AdamsDense<N> {
             AdamsDense::Poly(p) => {
                 let s = (t - p.t_g) / p.h;
                 let w = integrated_weights(&p.nodes, s);
-                let mut x =
-                    p.x_g + (p.f[0] * w[0] + p.f[1] * w[1] + p.f[2] * w[2] + p.f[3] * w[3]) * p.h;
+                let f = |j: usize| &p.f[(p.head + 4 - j) & 3];
+                let mut x = p.x_g + (f(0) * w[0] + f(1) * w[1] + f(2) * w[2] + f(3) * w[3]) * p.h;
                 if p.s_a > 0.0 && p.s_a < 1.0 {
                     x += p.gap * ((1.0 - s) / (1.0 - p.s_a));
                 }

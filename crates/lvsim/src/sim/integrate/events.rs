@@ -60,6 +60,8 @@ pub enum Direction {
     Falling,
     /// Either.
     Either,
+    /// None: a slot not in use (its function is not examined).
+    Off,
 }
 
 /// The sign change that fired.
@@ -238,6 +240,9 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         let mut prev_t = [t0; M];
         let mut prev_g = g0;
         let mut active = [true; M];
+        for (a, d) in active.iter_mut().zip(&self.directions) {
+            *a = *d != Direction::Off;
+        }
         if restart_masked {
             let ts = t0 + self.rearm_time;
             for i in 0..M {
@@ -283,6 +288,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
                     Direction::Either => true,
                     Direction::Rising => crossing == Crossing::Rising,
                     Direction::Falling => crossing == Crossing::Falling,
+                    Direction::Off => false,
                 };
                 if !wanted {
                     continue;
