@@ -1217,6 +1217,26 @@ impl SixDof {
         self.evaluate_impl::<S, false>(t, x, controls)
     }
 
+    /// The state derivative and the geodetic altitude (m) of [`SixDof::evaluate_rates`]
+    /// (bitwise the same), and nothing else: what the simulator's integrator needs. The
+    /// evaluation is inlined here, so the record's other fields are never stored.
+    pub fn rates_with_altitude<S: Scalar>(
+        &self,
+        t: S,
+        x: &SVector<S, 14>,
+        controls: &Controls<S>,
+    ) -> Result<(SVector<S, 14>, S), DynamicsError> {
+        let steered;
+        let controls = if controls.hold == AttitudeHold::Surfaces {
+            steered = self.surface_hold_controls(t, x, controls)?;
+            &steered
+        } else {
+            controls
+        };
+        self.evaluate_impl::<S, false>(t, x, controls)
+            .map(|(dx, ev)| (dx, ev.alt))
+    }
+
     /// The surface deflections (rad) flown at `(t, x)`: those the surface attitude hold
     /// ([`AttitudeHold::Surfaces`]) steers in [`SixDof::evaluate`] (within the surfaces'
     /// limits), `None` when that hold does not steer them (another actuator, no hold target,
@@ -1321,7 +1341,7 @@ impl SixDof {
         Ok(Some(surface_allocation(db, &at, &props.cg_b, &need)?))
     }
 
-    #[inline]
+    #[inline(always)]
     fn evaluate_impl<S: Scalar, const OUT: bool>(
         &self,
         t: S,

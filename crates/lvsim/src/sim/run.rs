@@ -699,8 +699,9 @@ struct Sys<'a, M> {
     /// Turbulence velocity held over the current step (N, m/s), shared with the runner.
     gust_n: &'a std::cell::Cell<Vec3<Ned>>,
     /// The controls when every schedule is a constant and there is no custom law: then they
-    /// depend on time only through `burn_time_s` (= phase time), set per evaluation.
-    constant: Option<Controls>,
+    /// depend on time only through `burn_time_s` (= phase time), set per evaluation (with
+    /// the held gust and RCS duty cycles); and the law's own duty cycles.
+    constant: Option<(Controls, [f64; MAX_RCS_THRUSTERS])>,
     /// Altitude of the last evaluation, for the event functions.
     alt_cache: &'a AltitudeCache,
     /// RCS duty cycles held over the current step by the RCS attitude hold (replacing the
@@ -727,7 +728,7 @@ impl<'a, M> Sys<'a, M> {
             mach: f64::NAN,
         };
         let constant = if all_constant {
-            law.controls(&nan).ok()
+            law.controls(&nan).ok().map(|c| (c, c.rcs_duty))
         } else {
             None
         };
@@ -746,21 +747,28 @@ impl<'a, M> Sys<'a, M> {
 impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M> {
     type Error = StepError;
     fn derivative(&mut self, t: f64, x: &SVector<f64, N>) -> Result<SVector<f64, N>, StepError> {
-        let mut c = match &self.constant {
-            Some(c) => {
-                let mut c = *c;
+        let scheduled;
+        let c = match &mut self.constant {
+            // Updated in place (no copy of the controls per evaluation): only these fields vary.
+            Some((c, law_duty)) => {
                 c.burn_time_s = t - self.t_phase0;
-                c
+                c.gust_n = self.gust_n.get();
+                c.rcs_duty = self.rcs_held.get().unwrap_or(*law_duty);
+                &*c
             }
-            None => self
-                .law
-                .controls_at(self.model.env(), t, t - self.t_phase0, x.as_slice())?,
+            None => {
+                let mut c =
+                    self.law
+                        .controls_at(self.model.env(), t, t - self.t_phase0, x.as_slice())?;
+                c.gust_n = self.gust_n.get();
+                if let Some(d) = self.rcs_held.get() {
+                    c.rcs_duty = d;
+                }
+                scheduled = c;
+                &scheduled
+            }
         };
-        c.gust_n = self.gust_n.get();
-        if let Some(d) = self.rcs_held.get() {
-            c.rcs_duty = d;
-        }
-        let (dx, alt) = self.model.rates(t, x, &c)?;
+        let (dx, alt) = self.model.rates(t, x, c)?;
         self.alt_cache.set(x.as_slice(), alt);
         Ok(dx)
     }
@@ -898,7 +906,7 @@ impl Model<14> for SixDof {
         x: &SVector<f64, 14>,
         c: &Controls,
     ) -> Result<(SVector<f64, 14>, f64), DynamicsError> {
-        SixDof::evaluate_rates(self, t, x, c).map(|(dx, ev)| (dx, ev.alt))
+        SixDof::rates_with_altitude(self, t, x, c)
     }
     fn hold_moment_request(
         &self,
@@ -1556,13 +1564,14 @@ where
         let alt_cache = AltitudeCache::default();
         let ends = &phase.ends;
         let mut g = |tt: f64, xx: &SVector<f64, N>, out: &mut [f64; MAX_EVENTS]| {
-            for (k, slot) in out.iter_mut().enumerate().take(MAX_EVENTS - 1) {
-                *slot = match ends.get(k) {
-                    Some(EndEvent {
+            // Only the phase's events; the other slots are off (their values stay 0).
+            for (slot, end) in out.iter_mut().zip(ends.iter()).take(MAX_EVENTS - 1) {
+                *slot = match end {
+                    EndEvent {
                         signal: EventSignal::Signal(i),
                         threshold,
                         ..
-                    }) => {
+                    } => {
                         // A failed evaluation gives NaN, which stops the run with a named
                         // event error rather than missing the event.
                         signal_values(
@@ -1577,7 +1586,7 @@ where
                         )
                         .map_or(f64::NAN, |v| v[*i] - threshold)
                     }
-                    Some(e) => {
+                    e => {
                         event_value(
                             e.signal,
                             tt,
@@ -1588,7 +1597,6 @@ where
                             &alt_cache,
                         ) - e.threshold
                     }
-                    None => 1.0,
                 };
             }
             out[MAX_EVENTS - 1] = event_value(
