@@ -25,8 +25,10 @@ four `simulation/integrator/{rate,position}/{rotational,translational}`; JSBSim 
 (Euler / AB2 / Euler / AB3) are flown too for the brick. An AB method makes one derivative
 evaluation per step, RK4 four: steps/s and ns per evaluation are both printed.
 
-Timing: each tool flies each problem `--repeat` times; the best (least disturbed) run is
-reported, with the median alongside. lvsim is timed inside its binary around `run()` (which
+Timing: each tool flies each problem `--repeat` times, interleaved in `--rounds` rounds (a
+round: JSBSim's share of its runs, then lvsim's), so that a drift of the shared machine's
+speed affects both tools alike; the best (least disturbed) run is reported, with the median
+alongside (of the per-round medians). lvsim is timed inside its binary around `run()` (which
 includes output recording every 0.1 s and event detection); JSBSim around the Python loop of
 `fdm.run()` calls, which includes reading the attitude and position properties every 0.1 s and
 the Python → C++ call per step (measured separately with a trivial property read and printed, so
@@ -145,6 +147,20 @@ def run_jsbsim(problem, integrator, dt, repeat):
             "steps_per_s_median": n / med, "ns_per_eval": best * 1e9 / n, "rows": rows}
 
 
+def merge_runs(acc, new):
+    """Best over the rounds so far; the median as the median of the rounds' medians."""
+    new = dict(new)
+    new["_medians"] = [new["steps"] / new["steps_per_s_median"]]
+    if acc is None:
+        return new
+    best = new if new["best_s"] < acc["best_s"] else acc
+    out = dict(best)
+    out["_medians"] = acc["_medians"] + new["_medians"]
+    med = statistics.median(out["_medians"])
+    out["steps_per_s_median"] = out["steps"] / med
+    return out
+
+
 def python_call_overhead_s():
     """Cost of one Python → JSBSim call that does no work (a property read), best of 5."""
     with quiet():
@@ -246,6 +262,8 @@ def main():
                     help="fixed step(s), s")
     ap.add_argument("--repeat-lvsim", type=int, default=100)
     ap.add_argument("--repeat-jsbsim", type=int, default=30)
+    ap.add_argument("--rounds", type=int, default=5,
+                    help="interleaved rounds the runs of both tools are split into")
     ap.add_argument("--out", default=os.path.join(ROOT, "target/jsbsim-bench"))
     ap.add_argument("--methods", nargs="+", default=["rk4", "abm4", "ab4"],
                     choices=["rk4", "abm4", "ab4"], help="lvsim fixed-step methods to fly")
@@ -272,10 +290,19 @@ def main():
         for problem, case in (("NESC brick", BRICK_CASE), ("JSBSim ball", BALL_CASE)):
             key = "brick" if problem == "NESC brick" else "ball"
             ints = ("AB4", "default") if key == "brick" else ("AB4",)
-            jss = {integ: run_jsbsim(key, integ, dt, a.repeat_jsbsim) for integ in ints}
+            rounds = max(1, a.rounds)
+            per_js = max(1, a.repeat_jsbsim // rounds)
+            per_lv = max(1, a.repeat_lvsim // rounds)
+            jss, lvs = {}, {}
+            for _ in range(rounds):
+                for integ in ints:
+                    jss[integ] = merge_runs(jss.get(integ), run_jsbsim(key, integ, dt, per_js))
+                for method in a.methods:
+                    csv_path = os.path.join(a.out, f"lvsim_{key}_{method}_dt{dt:g}.csv")
+                    lvs[method] = merge_runs(lvs.get(method), run_lvsim(
+                        a.lvsim_bench, case, dt, per_lv, csv_path, method))
             for method in a.methods:
-                lv = run_lvsim(a.lvsim_bench, case, dt, a.repeat_lvsim,
-                               os.path.join(a.out, f"lvsim_{key}_{method}_dt{dt:g}.csv"), method)
+                lv = lvs[method]
                 for integ in ints:
                     js = jss[integ]
                     ratio = lv["steps_per_s"] / js["steps_per_s"]
