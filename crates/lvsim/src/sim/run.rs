@@ -1708,8 +1708,17 @@ where
                     t = t1;
                     x = x1;
                     M::normalize(&mut x);
-                    // Not a discontinuity: a multistep method keeps its history.
+                    // Not a discontinuity: a multistep method keeps its history, and the
+                    // event functions are re-evaluated at the normalized state now (while the
+                    // altitude cache holds this position).
                     integ.projected(t, &x);
+                    if let Err(e) = detector.refresh(t, &x, &mut g) {
+                        status = Status::Failed {
+                            t,
+                            reason: e.to_string(),
+                        };
+                        break 'phases;
+                    }
                 }
                 Ok(Outcome::Event(hit)) => {
                     t = hit.t;

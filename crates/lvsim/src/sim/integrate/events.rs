@@ -201,6 +201,32 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         self
     }
 
+    /// Evaluate and store `g` at `(t, x)` as the start of the next step (after the caller
+    /// changed the state without a discontinuity, e.g. renormalized a quaternion): the next
+    /// [`EventDetector::locate`] from `(t, x)` then uses these values. The same values `locate`
+    /// would compute there; evaluated now, while quantities the caller caches for the last
+    /// derivative evaluation are still current.
+    ///
+    /// # Errors
+    /// [`EventError::NonFinite`] if an event function is not finite.
+    pub fn refresh<G>(&mut self, t: f64, x: &SVector<f64, N>, g: &mut G) -> Result<(), EventError>
+    where
+        G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
+    {
+        if let Some((tr, xr, _)) = &self.reference
+            && tr.to_bits() == t.to_bits()
+            && bits_eq(xr, x)
+        {
+            return Ok(());
+        }
+        if let Some((tr, _, _)) = &self.reference
+            && tr.to_bits() == t.to_bits()
+        {
+            self.reference = Some((t, *x, eval_g(g, t, x)?));
+        }
+        Ok(())
+    }
+
     /// Forget the stored `g` values and masks (e.g. at a phase change that swaps functions).
     pub fn reset(&mut self) {
         self.reference = None;
@@ -233,6 +259,21 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         };
         let restart_masked = self.mask_t.to_bits() == t0.to_bits();
         let g1 = eval_g(g, t1, &step.x1)?;
+        // Fast path (the common step): without interior samples or a masked restart, the
+        // loop below examines the one interval [t0, t1], where only a sign change of an
+        // active function between g0 and g1 can fire; none → no event (exactly the loop's
+        // answer, without its bookkeeping).
+        if self.samples == 0
+            && !restart_masked
+            && !(0..M).any(|i| {
+                let s0 = sign(g0[i]);
+                self.directions[i] != Direction::Off && s0 != 0 && sign(g1[i]) != s0
+            })
+        {
+            self.reference = Some((t1, step.x1, g1));
+            self.mask_t = f64::NAN;
+            return Ok(None);
+        }
         let tol = self.tol(t1);
         // Per event: the left end of the interval still to be examined and g there. For an
         // event that fired at this restart point: the end of its rearm window (the sign it
