@@ -4,6 +4,7 @@
 #
 #   bash bench/jsbsim_compare.sh                 # dt = 0.02, 0.01, 0.005 s; lvsim RK4, ABM4, AB4; ~2 min
 #   bash bench/jsbsim_compare.sh --dt 0.01 --repeat-lvsim 20 --repeat-jsbsim 10 --methods ab4
+#   bash bench/jsbsim_compare.sh --repeat-lvsim 200 --repeat-jsbsim 40 --rounds 5   # README figures
 #   PYTHON=/path/to/venv/bin/python bash bench/jsbsim_compare.sh   # another interpreter
 #
 # 1. installs the jsbsim wheel (PyPI) if `import jsbsim` fails;

@@ -1,5 +1,6 @@
 //! Cost of one 6-DOF derivative evaluation, `lvsim::sim::dynamics::SixDof::evaluate::<f64>`
-//! (and `evaluate_rates`, the integrator's path that skips output-only quantities),
+//! (and `evaluate_rates`, the integrator's path that skips output-only quantities, and
+//! `rates_with_altitude`, what the simulator's integrator calls: derivative and altitude only),
 //! on the two problems of the JSBSim comparison (`bench/jsbsim_compare.sh`): the NESC tumbling
 //! brick (case 2: rotating WGS-84, J2 gravity, US76 atmosphere, no aerodynamics) and JSBSim's
 //! `ball` (same environment plus one aerodynamic table term, C_D(Mach) = 0). Each is built from
@@ -56,6 +57,10 @@ fn bench(c: &mut Criterion) {
                     .evaluate_rates(black_box(0.0), black_box(&x), &controls)
                     .map(|(dx, _)| dx)
             })
+        });
+        // What the simulator's integrator calls: derivative and altitude only.
+        c.bench_function(&name.replace("evaluate", "rates_with_altitude"), |b| {
+            b.iter(|| black_box(&sys).rates_with_altitude(black_box(0.0), black_box(&x), &controls))
         });
     }
 }
