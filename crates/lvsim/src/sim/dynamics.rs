@@ -1200,7 +1200,7 @@ impl SixDof {
     /// when no environment component needs them ([`Environment::needs_angles`]), latitude and
     /// longitude (their sines and cosines are used). Altitude, forces, moments and mass are
     /// always there.
-    #[inline]
+    #[inline(always)]
     pub fn evaluate_rates<S: Scalar>(
         &self,
         t: S,
@@ -1226,14 +1226,7 @@ impl SixDof {
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, S), DynamicsError> {
-        let steered;
-        let controls = if controls.hold == AttitudeHold::Surfaces {
-            steered = self.surface_hold_controls(t, x, controls)?;
-            &steered
-        } else {
-            controls
-        };
-        self.evaluate_impl::<S, false>(t, x, controls)
+        self.evaluate_rates(t, x, controls)
             .map(|(dx, ev)| (dx, ev.alt))
     }
 

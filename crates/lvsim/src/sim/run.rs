@@ -1651,31 +1651,16 @@ where
                     // Dispatched once per call, so the step loop runs on the concrete method
                     // (its own dense output, not the largest variant of `AnyDense`, is what
                     // each step carries).
+                    macro_rules! fly {
+                        ($i:expr) => {
+                            integrate_to_event($i, &mut sys, &mut detector, &mut g, t, &x, t_sample)
+                        };
+                    }
                     let o = match &mut integ {
-                        AnyIntegrator::Rk4(i) => {
-                            integrate_to_event(i, &mut sys, &mut detector, &mut g, t, &x, t_sample)
-                        }
-                        AnyIntegrator::Adams(i) => {
-                            integrate_to_event(i, &mut sys, &mut detector, &mut g, t, &x, t_sample)
-                        }
-                        AnyIntegrator::Dopri5(i) => integrate_to_event(
-                            &mut **i,
-                            &mut sys,
-                            &mut detector,
-                            &mut g,
-                            t,
-                            &x,
-                            t_sample,
-                        ),
-                        AnyIntegrator::Dop853(i) => integrate_to_event(
-                            &mut **i,
-                            &mut sys,
-                            &mut detector,
-                            &mut g,
-                            t,
-                            &x,
-                            t_sample,
-                        ),
+                        AnyIntegrator::Rk4(i) => fly!(i),
+                        AnyIntegrator::Adams(i) => fly!(i),
+                        AnyIntegrator::Dopri5(i) => fly!(&mut **i),
+                        AnyIntegrator::Dop853(i) => fly!(&mut **i),
                     };
                     let after = integ.stats();
                     steps += after.accepted - before.accepted;
