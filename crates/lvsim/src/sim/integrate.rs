@@ -434,8 +434,14 @@ where
     Ok(Outcome::Reached { t, x })
 }
 
-/// Index of the first non-finite component, if any.
+/// Index of the first non-finite component, if any. The common all-finite case is one
+/// branch-free pass (`Σ cᵢ·0` is 0 exactly when every cᵢ is finite, NaN otherwise), the search
+/// only runs when it is not.
+#[inline(always)]
 fn first_non_finite<const N: usize>(v: &SVector<f64, N>) -> Option<usize> {
+    if v.iter().fold(0.0, |acc, c| acc + c * 0.0) == 0.0 {
+        return None;
+    }
     v.iter().position(|c| !c.is_finite())
 }
 
