@@ -1065,3 +1065,87 @@ fn val_no_allocation_per_step() {
     assert_eq!(hits, 3 * 6);
     assert_eq!(allocs, 0, "{allocs} allocations in the stepping loop");
 }
+
+#[test]
+fn val_event_off_slot_is_never_examined() {
+    // Falling from 100 m: slot 0 (y = 50 m, crossed at t = 3.193 s) is off, slot 1 (impact)
+    // falls: only the impact fires, at the exact time; with slot 0 on it fires first.
+    let x0 = Vector2::new(100.0, 0.0);
+    let mut g = |_t: f64, x: &Vector2<f64>, out: &mut [f64; 2]| {
+        out[0] = x[0] - 50.0;
+        out[1] = x[0];
+    };
+    let t50 = (2.0 * 50.0 / G0).sqrt();
+    let t_impact = (2.0 * 100.0 / G0).sqrt();
+    for (dirs, index, t_exact) in [
+        ([Direction::Off, Direction::Falling], 1, t_impact),
+        ([Direction::Falling, Direction::Falling], 0, t50),
+    ] {
+        let mut ev = EventDetector::new(dirs);
+        let o = integrate_to_event(
+            &mut Rk4::new(0.37).unwrap(),
+            &mut falling(),
+            &mut ev,
+            &mut g,
+            0.0,
+            &x0,
+            100.0,
+        )
+        .unwrap();
+        let Outcome::Event(hit) = o else {
+            panic!("no event with {dirs:?}")
+        };
+        assert_eq!(hit.index, index, "{dirs:?}");
+        assert!(
+            (hit.t - t_exact).abs() < EVENT_TIME_TOL,
+            "{dirs:?}: {}",
+            hit.t
+        );
+    }
+}
+
+#[test]
+fn val_event_refresh_stores_the_values_at_the_changed_state() {
+    // After a step, the state at its end is changed without a discontinuity (as a quaternion
+    // renormalization would): `refresh` evaluates g there once, and the next `locate` from that
+    // state reuses it (one evaluation, at the new step's end) and answers as without it.
+    let level = 50.0;
+    let calls = std::cell::Cell::new(0_usize);
+    let mut g = |_t: f64, x: &Vector2<f64>, out: &mut [f64; 1]| {
+        calls.set(calls.get() + 1);
+        out[0] = x[0] - level;
+    };
+    let mut rk = Rk4::new(0.5).unwrap();
+    let mut sys = falling();
+    let mut answers = Vec::new();
+    for use_refresh in [false, true] {
+        let mut ev = EventDetector::new([Direction::Falling]);
+        let s1 = rk
+            .step(&mut sys, 0.0, &Vector2::new(100.0, 0.0), 10.0)
+            .unwrap();
+        assert!(ev.locate(&s1, &mut g).unwrap().is_none());
+        // Changed: 1 mm higher (still above the level, so no crossing is hidden).
+        let x_changed = s1.x1 + Vector2::new(1e-3, 0.0);
+        if use_refresh {
+            ev.refresh(s1.t1, &x_changed, &mut g).unwrap();
+        }
+        let mut t = s1.t1;
+        let mut x = x_changed;
+        let before = calls.get();
+        let s2 = rk.step(&mut sys, t, &x, 10.0).unwrap();
+        assert!(ev.locate(&s2, &mut g).unwrap().is_none());
+        let evaluations_in_locate = calls.get() - before;
+        assert_eq!(evaluations_in_locate, if use_refresh { 1 } else { 2 });
+        (t, x) = (s2.t1, s2.x1);
+        // Fly on to the crossing: the same answer either way.
+        loop {
+            let s = rk.step(&mut sys, t, &x, 10.0).unwrap();
+            if let Some(hit) = ev.locate(&s, &mut g).unwrap() {
+                answers.push(hit.t);
+                break;
+            }
+            (t, x) = (s.t1, s.x1);
+        }
+    }
+    assert_eq!(answers[0].to_bits(), answers[1].to_bits());
+}
