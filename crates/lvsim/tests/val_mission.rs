@@ -73,6 +73,57 @@ fn val_two_stage_separation_conserves_mass_and_state() {
     assert!(min_coast_alt > 200e3);
 }
 
+/// Flies an example case (3-DOF) and its 6-DOF copy: `dof = 6`, the vehicle path made
+/// absolute (the copy lives in a temporary directory), the integrator's `atol` table (given
+/// as it stands in the file) extended by the quaternion and body-rate groups, and the `extra`
+/// rewrites (first occurrence each). Returns the (3-DOF, 6-DOF) results.
+fn run_three_and_six_dof(
+    example: &str,
+    atol: &str,
+    extra: &[(&str, &str)],
+) -> (lvsim::sim::run::RunResult, lvsim::sim::run::RunResult) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(example);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.contains(atol) && text.contains("dof = 3"),
+        "{example}: the rewrite no longer matches the file"
+    );
+    let mut six = text
+        .replace("dof = 3", "dof = 6")
+        .replace(
+            "vehicle = \"vehicles/",
+            &format!(
+                "vehicle = \"{}/",
+                path.parent().unwrap().join("vehicles").display()
+            ),
+        )
+        .replace(
+            atol,
+            &atol.replace(
+                ", mass_kg",
+                ", quaternion = 1e-9, rate_rad_s = 1e-9, mass_kg",
+            ),
+        );
+    for (from, to) in extra {
+        assert!(six.contains(from), "{example}: `{from}` not found");
+        six = six.replacen(from, to, 1);
+    }
+    let dir = std::env::temp_dir().join(format!(
+        "lvsim-6dof-{}-{}",
+        example.replace(['/', '.'], "_"),
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p6 = dir.join("six.toml");
+    std::fs::write(&p6, six).unwrap();
+    let r6 = run(&load_case(&p6).unwrap());
+    let r3 = run(&load_case(&path).unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
+    (r3, r6)
+}
+
 /// 3-DOF ↔ 6-DOF consistency on the launcher: the 6-DOF model holding the 3-DOF's pitch
 /// programme by its attitude hold lags the command by 2/ωₙ (0.05 s at ωₙ = 40 rad/s, i.e.
 /// ~0.03° at the programme's 0.6°/s); over the 147 s burn at ~30 m/s² that tilt moves the
@@ -85,20 +136,11 @@ const DOF_SPEED_TOL_M_S: f64 = 1.0;
 
 #[test]
 fn val_six_dof_with_attitude_hold_reproduces_three_dof_ascent() {
-    let path =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/two-stage-to-orbit.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let six = text
-        .replace("dof = 3", "dof = 6")
-        .replace("vehicle = \"vehicles/", &format!("vehicle = \"{}/", path.parent().unwrap().join("vehicles").display()))
-        .replace("atol = { position_m = 1e-4, velocity_m_s = 1e-7, mass_kg = 1e-3 }", "atol = { position_m = 1e-4, velocity_m_s = 1e-7, quaternion = 1e-9, rate_rad_s = 1e-9, mass_kg = 1e-3 }");
-    let dir = std::env::temp_dir().join(format!("lvsim-6dof-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p6 = dir.join("six.toml");
-    std::fs::write(&p6, six).unwrap();
-    let r6 = run(&load_case(&p6).unwrap());
-    let r3 = run(&load_case(&path).unwrap());
-    let _ = std::fs::remove_dir_all(&dir);
+    let (r3, r6) = run_three_and_six_dof(
+        "two-stage-to-orbit.toml",
+        "atol = { position_m = 1e-4, velocity_m_s = 1e-7, mass_kg = 1e-3 }",
+        &[],
+    );
     let at_meco = |r: &lvsim::sim::run::RunResult, c: &str| {
         let t_sep = r.events[0].t;
         let time = r.column("time_s").unwrap();
@@ -137,31 +179,11 @@ const GLIDE_ALPHA_TOL_DEG: f64 = 0.03;
 
 #[test]
 fn val_six_dof_holding_alpha_reproduces_three_dof_glide() {
-    let path =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/winged-cone-glide.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let atol = "atol = { position_m = 1e-3, velocity_m_s = 1e-6, mass_kg = 1e-3 }";
-    assert!(text.contains(atol) && text.contains("dof = 3"));
-    let six = text
-        .replace("dof = 3", "dof = 6")
-        .replace(
-            "vehicle = \"vehicles/",
-            &format!(
-                "vehicle = \"{}/",
-                path.parent().unwrap().join("vehicles").display()
-            ),
-        )
-        .replace(
-            atol,
-            "atol = { position_m = 1e-3, velocity_m_s = 1e-6, quaternion = 1e-9, rate_rad_s = 1e-9, mass_kg = 1e-3 }",
-        );
-    let dir = std::env::temp_dir().join(format!("lvsim-6dof-glide-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p6 = dir.join("six.toml");
-    std::fs::write(&p6, six).unwrap();
-    let r6 = run(&load_case(&p6).unwrap());
-    let r3 = run(&load_case(&path).unwrap());
-    let _ = std::fs::remove_dir_all(&dir);
+    let (r3, r6) = run_three_and_six_dof(
+        "winged-cone-glide.toml",
+        "atol = { position_m = 1e-3, velocity_m_s = 1e-6, mass_kg = 1e-3 }",
+        &[],
+    );
     let stop = Status::Stopped {
         event: "Mach 2".into(),
     };
@@ -368,21 +390,14 @@ const GIMBAL_LIMIT_DEG: f64 = 5.0;
 
 #[test]
 fn six_dof_flies_the_pitch_programme_by_tvc_within_gimbal_limits() {
-    let path =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/two-stage-to-orbit.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let tvc = text
-        .replace("dof = 3", "dof = 6")
-        .replace("vehicle = \"vehicles/", &format!("vehicle = \"{}/", path.parent().unwrap().join("vehicles").display()))
-        .replace("atol = { position_m = 1e-4, velocity_m_s = 1e-7, mass_kg = 1e-3 }", "atol = { position_m = 1e-4, velocity_m_s = 1e-7, quaternion = 1e-9, rate_rad_s = 1e-9, mass_kg = 1e-3 }")
-        .replacen("burning_tank = \"first.propellant\"", "burning_tank = \"first.propellant\"\nattitude_hold = \"tvc\"", 1);
-    let dir = std::env::temp_dir().join(format!("lvsim-tvc-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("tvc.toml");
-    std::fs::write(&p, tvc).unwrap();
-    let r6 = run(&load_case(&p).unwrap());
-    let r3 = run(&load_case(&path).unwrap());
-    let _ = std::fs::remove_dir_all(&dir);
+    let (r3, r6) = run_three_and_six_dof(
+        "two-stage-to-orbit.toml",
+        "atol = { position_m = 1e-4, velocity_m_s = 1e-7, mass_kg = 1e-3 }",
+        &[(
+            "burning_tank = \"first.propellant\"",
+            "burning_tank = \"first.propellant\"\nattitude_hold = \"tvc\"",
+        )],
+    );
     let (t6, p6, g6, ph6) = (
         r6.column("time_s").unwrap(),
         r6.column("pitch_deg").unwrap(),
