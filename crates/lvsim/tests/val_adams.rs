@@ -15,8 +15,9 @@
 use std::f64::consts::PI;
 
 use lvsim::sim::integrate::{
-    Adams, AdamsMethod, DenseOutput, Direction, EventDetector, FnSystem, Integrator, OdeSystem,
-    Outcome, Step, integrate, integrate_to_event, integrated_weights,
+    Adams, AdamsMethod, AdamsStep, DenseOutput, Direction, EventDetector, FnSystem, Integrator,
+    OdeSystem, Outcome, Step, integrate, integrate_to_event, integrate_to_event_adams,
+    integrated_weights,
 };
 use nalgebra::{SVector, Vector2, Vector4};
 
@@ -260,5 +261,103 @@ fn val_adams_evaluation_counts() {
         let st = a.stats();
         assert_eq!(st.accepted, n);
         assert_eq!(st.evaluations, 13 + per_step * (n - 3), "{m:?}");
+    }
+}
+
+/// `step_lazy` + `last_grid_dense` is `step`, bit for bit: the same ends and the same dense
+/// output (sampled inside each step), through start-up, sub-steps (requests ending between
+/// grid points), grid steps and a restart, for both methods.
+#[test]
+fn val_adams_lazy_step_is_bitwise_the_step() {
+    let bits = |v: &Vector4<f64>| v.map(f64::to_bits);
+    for (m, name) in METHODS {
+        let (mut a, mut b) = (Adams::new(m, 0.05).unwrap(), Adams::new(m, 0.05).unwrap());
+        let (mut sa, mut sb) = (kepler(), kepler());
+        let x0 = kepler_exact(0.3, 0.0);
+        let (mut t, mut x) = (0.0, x0);
+        let mut grid_steps = 0;
+        // Requests every 0.17 s (not a multiple of h: sub-steps; long enough for the RK4
+        // start-up to finish) to t = 10.2 s, with a restart from a perturbed state at 6.8 s.
+        for k in 1..=60 {
+            if k == 40 {
+                x[0] += 1e-3;
+            }
+            let t_req = f64::from(k) * 0.17;
+            while t < t_req {
+                let full = a.step(&mut sa, t, &x, t_req).unwrap();
+                let lazy = match b.step_lazy(&mut sb, t, &x, t_req).unwrap() {
+                    AdamsStep::Grid { t1, x1 } => {
+                        grid_steps += 1;
+                        Step {
+                            t0: t,
+                            h: t1 - t,
+                            t1,
+                            x0: x,
+                            x1,
+                            dense: b.last_grid_dense(),
+                        }
+                    }
+                    AdamsStep::Full(s) => s,
+                };
+                assert_eq!(full.t1.to_bits(), lazy.t1.to_bits(), "{name} t1 at t = {t}");
+                assert_eq!(bits(&full.x1), bits(&lazy.x1), "{name} x1 at t = {t}");
+                for f in [0.0, 0.3, 0.71, 1.0] {
+                    let tau = full.t0 + f * (full.t1 - full.t0);
+                    assert_eq!(
+                        bits(&full.dense.eval(tau)),
+                        bits(&lazy.dense.eval(tau)),
+                        "{name} dense at {tau}"
+                    );
+                }
+                assert_eq!(a.stats(), b.stats(), "{name} stats");
+                t = full.t1;
+                x = full.x1;
+            }
+        }
+        if m == AdamsMethod::Ab4 {
+            assert!(grid_steps > 40, "{name}: only {grid_steps} lazy grid steps");
+        } else {
+            assert_eq!(grid_steps, 0, "{name}: ABM4 steps are always complete");
+        }
+    }
+}
+
+/// `integrate_to_event_adams` (lazy dense output, `EventDetector::quick`) gives bitwise the
+/// outcome of `integrate_to_event` (dense output with every step): the falling body's impact
+/// (an event inside a grid step) and a run that ends without an event.
+#[test]
+fn val_adams_lazy_event_loop_matches_generic() {
+    const G0: f64 = 9.806_65;
+    for (m, name) in METHODS {
+        for t_end in [100.0, 3.0] {
+            let mk = || FnSystem(|_t: f64, x: &Vector2<f64>| Vector2::new(x[1], -G0));
+            let mut g = |_t: f64, x: &Vector2<f64>, out: &mut [f64; 2]| {
+                out[0] = x[0];
+                out[1] = x[0] - 1e9; // never crosses
+            };
+            let dirs = [Direction::Falling, Direction::Either];
+            let (mut ea, mut eb) = (EventDetector::new(dirs), EventDetector::new(dirs));
+            let x0 = Vector2::new(100.0, 0.0);
+            let (mut ia, mut ib) = (Adams::new(m, 0.037).unwrap(), Adams::new(m, 0.037).unwrap());
+            let oa =
+                integrate_to_event(&mut ia, &mut mk(), &mut ea, &mut g, 0.0, &x0, t_end).unwrap();
+            let ob = integrate_to_event_adams(&mut ib, &mut mk(), &mut eb, &mut g, 0.0, &x0, t_end)
+                .unwrap();
+            match (oa, ob) {
+                (Outcome::Event(a), Outcome::Event(b)) => {
+                    assert_eq!(a.t.to_bits(), b.t.to_bits(), "{name} event time");
+                    assert_eq!(a.x.map(f64::to_bits), b.x.map(f64::to_bits), "{name}");
+                    assert_eq!(a.index, b.index);
+                    assert!(t_end > 10.0, "{name}: impact expected only in the long run");
+                }
+                (Outcome::Reached { t: ta, x: xa }, Outcome::Reached { t: tb, x: xb }) => {
+                    assert_eq!(ta.to_bits(), tb.to_bits(), "{name}");
+                    assert_eq!(xa.map(f64::to_bits), xb.map(f64::to_bits), "{name}");
+                    assert!(t_end < 10.0, "{name}: the long run must hit the ground");
+                }
+                (a, b) => panic!("{name}: different outcomes {a:?} / {b:?}"),
+            }
+            assert_eq!(ia.stats(), ib.stats(), "{name} stats");
+        }
     }
 }

@@ -119,7 +119,9 @@ mod dopri5;
 mod events;
 mod rk4;
 
-pub use adams::{Adams, AdamsDense, AdamsMethod, AdamsPoly, GRID_TOL, integrated_weights};
+pub use adams::{
+    Adams, AdamsDense, AdamsMethod, AdamsPoly, AdamsStep, GRID_TOL, integrated_weights,
+};
 pub use adaptive::{AdaptiveSettings, Dop853, Dopri5};
 pub use dop853::Dop853Dense;
 pub use dopri5::Dopri5Dense;
@@ -430,6 +432,59 @@ where
         }
         t = step.t1;
         x = step.x1;
+    }
+    Ok(Outcome::Reached { t, x })
+}
+
+/// [`integrate_to_event`] for the Adams integrators: the same steps, events and result, bit for
+/// bit, but an AB4 grid step's dense output is built only when the event functions change
+/// sign in it ([`Adams::step_lazy`], [`EventDetector::quick`]), instead of being built and
+/// moved with every step.
+///
+/// # Errors
+/// As [`integrate_to_event`].
+pub fn integrate_to_event_adams<const N: usize, const M: usize, S, G>(
+    integrator: &mut Adams<N>,
+    sys: &mut S,
+    events: &mut EventDetector<N, M>,
+    g: &mut G,
+    t0: f64,
+    x0: &SVector<f64, N>,
+    t1: f64,
+) -> Result<Outcome<N, M>, RunError<S::Error, N>>
+where
+    S: OdeSystem<N>,
+    G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
+{
+    let mut t = t0;
+    let mut x = *x0;
+    while t < t1 {
+        match integrator.step_lazy(sys, t, &x, t1)? {
+            adams::AdamsStep::Grid { t1: tn, x1: xn } => {
+                if events.quick(t, &x, tn, &xn, g)? {
+                    let step = Step {
+                        t0: t,
+                        h: tn - t,
+                        t1: tn,
+                        x0: x,
+                        x1: xn,
+                        dense: integrator.last_grid_dense(),
+                    };
+                    if let Some(hit) = events.locate(&step, g)? {
+                        return Ok(Outcome::Event(hit));
+                    }
+                }
+                t = tn;
+                x = xn;
+            }
+            adams::AdamsStep::Full(step) => {
+                if let Some(hit) = events.locate(&step, g)? {
+                    return Ok(Outcome::Event(hit));
+                }
+                t = step.t1;
+                x = step.x1;
+            }
+        }
     }
     Ok(Outcome::Reached { t, x })
 }

@@ -16,7 +16,7 @@ use super::dynamics::{
 use super::integrate::{
     Adams, AdamsDense, AdaptiveSettings, DenseOutput, Direction, Dop853, Dop853Dense, Dopri5,
     Dopri5Dense, EventDetector, HermiteDense, IntegrateError, Integrator, OdeSystem, Outcome, Rk4,
-    RunError, Stats, Step, integrate_to_event,
+    RunError, Stats, Step, integrate_to_event, integrate_to_event_adams,
 };
 use crate::env::environment::Environment;
 use crate::kinematics::attitude::EulerAngles;
@@ -1658,7 +1658,15 @@ where
                     }
                     let o = match &mut integ {
                         AnyIntegrator::Rk4(i) => fly!(i),
-                        AnyIntegrator::Adams(i) => fly!(i),
+                        AnyIntegrator::Adams(i) => integrate_to_event_adams(
+                            i,
+                            &mut sys,
+                            &mut detector,
+                            &mut g,
+                            t,
+                            &x,
+                            t_sample,
+                        ),
                         AnyIntegrator::Dopri5(i) => fly!(&mut **i),
                         AnyIntegrator::Dop853(i) => fly!(&mut **i),
                     };

@@ -57,7 +57,7 @@ use nalgebra::SVector;
 use super::rk4::HermiteDense;
 use super::{
     DenseOutput, IntegrateError, Integrator, NonFiniteKind, OdeSystem, SettingsError, Stats, Step,
-    check_request, eval, first_non_finite, non_finite,
+    eval, first_non_finite, non_finite,
 };
 
 /// Relative tolerance (of h) within which a request's `t_end` is taken as the next grid point
@@ -118,11 +118,16 @@ pub struct Adams<const N: usize> {
     t_g: f64,
     x_g: SVector<f64, N>,
     /// `f_k, f_{k−1}, f_{k−2}, f_{k−3}` at the grid points (first `n_hist` valid), as a ring:
-    /// `f_{k−j}` is `f[(head − j) mod 4]` ([`Adams::fk`]), so a new grid point overwrites one
-    /// slot instead of shifting all four.
-    f: [SVector<f64, N>; 4],
+    /// `f_{k−j}` is `f[(head − j) mod 8]` ([`Adams::fk`]), so a new grid point overwrites one
+    /// slot instead of shifting all four. Eight slots, not four: after a grid step the four
+    /// derivatives of that step's polynomial are still there (slots `head − 1 … head − 4`),
+    /// so its dense output can be built afterwards ([`Adams::last_grid_dense`]).
+    f: [SVector<f64, N>; 8],
     head: usize,
     n_hist: usize,
+    /// Of the last AB4 grid step ([`Adams::step_lazy`]): its start time, the grid point and
+    /// state it stepped from, and its start in grid units.
+    prev_grid: (f64, f64, SVector<f64, N>, f64),
     /// The state the last step returned (continuation test).
     last: Option<(f64, SVector<f64, N>)>,
     stats: Stats,
@@ -146,9 +151,10 @@ impl<const N: usize> Adams<N> {
             method,
             t_g: 0.0,
             x_g: SVector::zeros(),
-            f: [SVector::zeros(); 4],
+            f: [SVector::zeros(); 8],
             head: 0,
             n_hist: 0,
+            prev_grid: (0.0, 0.0, SVector::zeros(), 0.0),
             last: None,
             stats: Stats::default(),
         })
@@ -180,7 +186,7 @@ impl<const N: usize> Adams<N> {
     /// `f_{k−j}`, `j` in 0..4.
     #[inline(always)]
     fn fk(&self, j: usize) -> &SVector<f64, N> {
-        &self.f[(self.head + 4 - j) & 3]
+        &self.f[(self.head + 8 - j) & 7]
     }
 
     /// Start a new history with `f_k` only.
@@ -191,7 +197,7 @@ impl<const N: usize> Adams<N> {
     }
 
     fn push(&mut self, f1: SVector<f64, N>) {
-        self.head = (self.head + 1) & 3;
+        self.head = (self.head + 1) & 7;
         self.f[self.head] = f1;
         self.n_hist = (self.n_hist + 1).min(4);
     }
@@ -204,22 +210,33 @@ impl<const N: usize> Adams<N> {
     }
 }
 
-impl<const N: usize> Integrator<N> for Adams<N> {
-    type Dense = AdamsDense<N>;
-
-    // Inlined into the caller's step loop: the step (with its dense output) is then built in
-    // place instead of being moved out of the `Result` (measured: fewer instructions per step).
+impl<const N: usize> Adams<N> {
+    /// One step as [`Integrator::step`], except that an AB4 step on the grid (the common
+    /// step of a continuing run) returns its ends only, [`AdamsStep::Grid`]: its dense output
+    /// is not built (nor copied) unless the caller asks for it, right after the step, with
+    /// [`Adams::last_grid_dense`]. The numbers are the same as `step`'s, bit for bit (`step`
+    /// is this plus `last_grid_dense`).
+    ///
+    /// # Errors
+    /// As [`Integrator::step`].
     #[inline(always)]
-    fn step<S: OdeSystem<N>>(
+    pub fn step_lazy<S: OdeSystem<N>>(
         &mut self,
         sys: &mut S,
         t: f64,
         x: &SVector<f64, N>,
         t_end: f64,
-    ) -> Result<Step<N, AdamsDense<N>>, IntegrateError<S::Error, N>> {
-        check_request(t, x, t_end)?;
+    ) -> Result<AdamsStep<N>, IntegrateError<S::Error, N>> {
+        // The request checks of `check_request`; a continuing state is bitwise the last
+        // step's end, which was checked finite when it was computed.
+        if !(t.is_finite() && t_end.is_finite() && t < t_end) {
+            return Err(IntegrateError::InvalidRequest { t, t_end });
+        }
         let h = self.h;
         if !self.continues(t, x) {
+            if first_non_finite(x).is_some() {
+                return Err(IntegrateError::InvalidRequest { t, t_end });
+            }
             self.t_g = t;
             self.x_g = *x;
             let f0 = eval(sys, &mut self.stats, t, x, t, x)?;
@@ -253,14 +270,14 @@ impl<const N: usize> Integrator<N> for Adams<N> {
             self.t_g = t1;
             self.x_g = x1;
             self.last = Some((t1, x1));
-            return Ok(Step {
+            return Ok(AdamsStep::Full(Step {
                 t0: t,
                 h: hh,
                 t1,
                 x0: *x,
                 x1,
                 dense: AdamsDense::Hermite(HermiteDense::new(t, hh, *x, f0, x1, f1)),
-            });
+            }));
         }
         let s_a = (t - self.t_g) / h;
         let s_end = (t_end - self.t_g) / h;
@@ -272,7 +289,7 @@ impl<const N: usize> Integrator<N> for Adams<N> {
             }
             self.stats.accepted += 1;
             self.last = Some((t_end, x1));
-            return Ok(Step {
+            return Ok(AdamsStep::Full(Step {
                 t0: t,
                 h: t_end - t,
                 t1: t_end,
@@ -284,13 +301,13 @@ impl<const N: usize> Integrator<N> for Adams<N> {
                     t_g: self.t_g,
                     h,
                     x_g: self.x_g,
-                    f: self.f,
-                    head: self.head,
+                    f: [*self.fk(0), *self.fk(3), *self.fk(2), *self.fk(1)],
+                    head: 0,
                     nodes: AB_NODES,
                     s_a,
                     gap: SVector::zeros(),
                 }),
-            });
+            }));
         }
         let t1 = if s_end <= 1.0 + GRID_TOL {
             t_end
@@ -301,17 +318,26 @@ impl<const N: usize> Integrator<N> for Adams<N> {
         let (ring, hd) = (&self.f, self.head);
         let (f0, f1, f2, f3) = (
             &ring[hd],
-            &ring[(hd + 3) & 3],
-            &ring[(hd + 2) & 3],
-            &ring[(hd + 1) & 3],
+            &ring[(hd + 7) & 7],
+            &ring[(hd + 6) & 7],
+            &ring[(hd + 5) & 7],
         );
         let xp = self.x_g + (f0 * AB4[0] + f1 * AB4[1] + f2 * AB4[2] + f3 * AB4[3]) * h;
         if let Some(c) = first_non_finite(&xp) {
             return Err(non_finite(t, x, t1, NonFiniteKind::State, c));
         }
         let st = &mut self.stats;
-        let (x1, dense_f, dense_head, nodes, gap) = match self.method {
-            AdamsMethod::Ab4 => (xp, self.f, self.head, AB_NODES, SVector::zeros()),
+        let (x1, fs, gap) = match self.method {
+            AdamsMethod::Ab4 => {
+                let f_new = eval(sys, st, t, x, t1, &xp)?;
+                st.accepted += 1;
+                self.prev_grid = (t, self.t_g, self.x_g, s_a);
+                self.push(f_new);
+                self.t_g = t1;
+                self.x_g = xp;
+                self.last = Some((t1, xp));
+                return Ok(AdamsStep::Grid { t1, x1: xp });
+            }
             AdamsMethod::Abm4 => {
                 let fp = eval(sys, st, t, x, t1, &xp)?;
                 let xc = self.x_g + (fp * AM4[0] + f0 * AM4[1] + f1 * AM4[2] + f2 * AM4[3]) * h;
@@ -328,7 +354,7 @@ impl<const N: usize> Integrator<N> for Adams<N> {
                 } else {
                     SVector::zeros()
                 };
-                (xc, fs, 0, AM_NODES, gap)
+                (xc, fs, gap)
             }
         };
         let f_new = eval(sys, st, t, x, t1, &x1)?;
@@ -339,9 +365,9 @@ impl<const N: usize> Integrator<N> for Adams<N> {
             t_g: self.t_g,
             h,
             x_g: self.x_g,
-            f: dense_f,
-            head: dense_head,
-            nodes,
+            f: fs,
+            head: 0,
+            nodes: AM_NODES,
             s_a,
             gap,
         });
@@ -349,13 +375,64 @@ impl<const N: usize> Integrator<N> for Adams<N> {
         self.t_g = t1;
         self.x_g = x1;
         self.last = Some((t1, x1));
-        Ok(Step {
+        Ok(AdamsStep::Full(Step {
             t0: t,
             h: t1 - t,
             t1,
             x0: *x,
             x1,
             dense,
+        }))
+    }
+
+    /// The dense output of the last step when [`Adams::step_lazy`] returned
+    /// [`AdamsStep::Grid`] (call it before the next step): the AB4 polynomial through the
+    /// four derivatives of that step, the same as [`Integrator::step`] would have returned.
+    #[must_use]
+    pub fn last_grid_dense(&self) -> AdamsDense<N> {
+        let (t0, t_g, x_g, s_a) = self.prev_grid;
+        // f_k of that step is one slot behind the head; node j of a head-0 ring of four is
+        // slot (4 − j) mod 4.
+        let hd = (self.head + 7) & 7;
+        let r = &self.f;
+        AdamsDense::Poly(AdamsPoly {
+            t0,
+            t1: self.t_g,
+            t_g,
+            h: self.h,
+            x_g,
+            f: [r[hd], r[(hd + 5) & 7], r[(hd + 6) & 7], r[(hd + 7) & 7]],
+            head: 0,
+            nodes: AB_NODES,
+            s_a,
+            gap: SVector::zeros(),
+        })
+    }
+}
+
+impl<const N: usize> Integrator<N> for Adams<N> {
+    type Dense = AdamsDense<N>;
+
+    // Inlined into the caller's step loop: the step (with its dense output) is then built in
+    // place instead of being moved out of the `Result` (measured: fewer instructions per step).
+    #[inline(always)]
+    fn step<S: OdeSystem<N>>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &SVector<f64, N>,
+        t_end: f64,
+    ) -> Result<Step<N, AdamsDense<N>>, IntegrateError<S::Error, N>> {
+        Ok(match self.step_lazy(sys, t, x, t_end)? {
+            AdamsStep::Grid { t1, x1 } => Step {
+                t0: t,
+                h: t1 - t,
+                t1,
+                x0: *x,
+                x1,
+                dense: self.last_grid_dense(),
+            },
+            AdamsStep::Full(step) => step,
         })
     }
 
@@ -373,6 +450,12 @@ impl<const N: usize> Integrator<N> for Adams<N> {
         if let Some((tl, _)) = self.last
             && tl.to_bits() == t.to_bits()
         {
+            // A continuing state is not re-checked (`step_lazy`): a non-finite projection
+            // ends the continuation, so the next step rejects it.
+            if first_non_finite(x).is_some() {
+                self.last = None;
+                return;
+            }
             self.last = Some((t, *x));
             if self.t_g.to_bits() == t.to_bits() {
                 self.x_g = *x;
@@ -396,6 +479,21 @@ pub struct AdamsPoly<const N: usize> {
     /// Start of the piece in grid units, and the blended offset there (ABM4 only).
     s_a: f64,
     gap: SVector<f64, N>,
+}
+
+/// A step of [`Adams::step_lazy`].
+#[derive(Debug, Clone, Copy)]
+pub enum AdamsStep<const N: usize> {
+    /// An AB4 step on the grid, from the requested start to `t1`: its dense output is
+    /// [`Adams::last_grid_dense`].
+    Grid {
+        /// End time (s).
+        t1: f64,
+        /// State at `t1`.
+        x1: SVector<f64, N>,
+    },
+    /// Any other step (start-up RK4, sub-step, ABM4), complete.
+    Full(Step<N, AdamsDense<N>>),
 }
 
 /// Dense output of [`Adams`]: the method's polynomial, or the Hermite cubic of a start-up

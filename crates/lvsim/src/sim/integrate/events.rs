@@ -120,6 +120,10 @@ pub enum EventError {
 #[derive(Debug, Clone)]
 pub struct EventDetector<const N: usize, const M: usize> {
     directions: [Direction; M],
+    /// Indices of the slots that are not [`Direction::Off`] (first `n_active`): the per-step
+    /// sign test looks at these only.
+    active_slots: [usize; M],
+    n_active: usize,
     time_tol: f64,
     rearm_time: f64,
     samples: usize,
@@ -148,8 +152,18 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     /// A detector with the default time tolerance and rearm window.
     #[must_use]
     pub fn new(directions: [Direction; M]) -> Self {
+        let mut active_slots = [0; M];
+        let mut n_active = 0;
+        for (i, d) in directions.iter().enumerate() {
+            if *d != Direction::Off {
+                active_slots[n_active] = i;
+                n_active += 1;
+            }
+        }
         Self {
             directions,
+            active_slots,
+            n_active,
             time_tol: DEFAULT_TIME_TOL,
             rearm_time: DEFAULT_REARM_TIME,
             samples: 0,
@@ -239,6 +253,64 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         self.time_tol.max(4.0 * f64::EPSILON * t.abs())
     }
 
+    /// `g` at both ends of a step and whether the step is *quiet*: without interior samples
+    /// or a masked restart, [`EventDetector::locate`] examines the one interval `[t0, t1]`,
+    /// where only a sign change of an active function between the ends can fire; none → no
+    /// event (exactly the full search's answer, without its bookkeeping).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn ends<G>(
+        &self,
+        t0: f64,
+        x0: &SVector<f64, N>,
+        t1: f64,
+        x1: &SVector<f64, N>,
+        g: &mut G,
+    ) -> Result<([f64; M], [f64; M], bool), EventError>
+    where
+        G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
+    {
+        let g0 = match &self.reference {
+            Some((t, x, gv)) if t.to_bits() == t0.to_bits() && bits_eq(x, x0) => *gv,
+            _ => eval_g(g, t0, x0)?,
+        };
+        let g1 = eval_g(g, t1, x1)?;
+        let quiet = self.samples == 0
+            && self.mask_t.to_bits() != t0.to_bits()
+            && !self.active_slots[..self.n_active].iter().any(|&i| {
+                let s0 = sign(g0[i]);
+                s0 != 0 && sign(g1[i]) != s0
+            });
+        Ok((g0, g1, quiet))
+    }
+
+    /// The common case of [`EventDetector::locate`] from a step's ends only, for integrators
+    /// that build their dense output on demand: `Ok(false)` — no event in `(t0, t1]`, and
+    /// the detector has advanced exactly as `locate` would have; `Ok(true)` — the step needs
+    /// the full search: call `locate` with the step (nothing was stored, so it starts over
+    /// from the same values).
+    ///
+    /// # Errors
+    /// [`EventError::NonFinite`] if an event function is not finite.
+    pub fn quick<G>(
+        &mut self,
+        t0: f64,
+        x0: &SVector<f64, N>,
+        t1: f64,
+        x1: &SVector<f64, N>,
+        g: &mut G,
+    ) -> Result<bool, EventError>
+    where
+        G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
+    {
+        let (_, g1, quiet) = self.ends(t0, x0, t1, x1, g)?;
+        if quiet {
+            self.reference = Some((t1, *x1, g1));
+            self.mask_t = f64::NAN;
+        }
+        Ok(!quiet)
+    }
+
     /// Check one step for crossings; locate and return the earliest.
     ///
     /// # Errors
@@ -253,23 +325,9 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
     {
         let (t0, t1) = (step.t0, step.t1);
-        let g0 = match &self.reference {
-            Some((t, x, gv)) if t.to_bits() == t0.to_bits() && bits_eq(x, &step.x0) => *gv,
-            _ => eval_g(g, t0, &step.x0)?,
-        };
+        let (g0, g1, quiet) = self.ends(t0, &step.x0, t1, &step.x1, g)?;
         let restart_masked = self.mask_t.to_bits() == t0.to_bits();
-        let g1 = eval_g(g, t1, &step.x1)?;
-        // Fast path (the common step): without interior samples or a masked restart, the
-        // loop below examines the one interval [t0, t1], where only a sign change of an
-        // active function between g0 and g1 can fire; none → no event (exactly the loop's
-        // answer, without its bookkeeping).
-        if self.samples == 0
-            && !restart_masked
-            && !(0..M).any(|i| {
-                let s0 = sign(g0[i]);
-                self.directions[i] != Direction::Off && s0 != 0 && sign(g1[i]) != s0
-            })
-        {
+        if quiet {
             self.reference = Some((t1, step.x1, g1));
             self.mask_t = f64::NAN;
             return Ok(None);
@@ -382,7 +440,10 @@ where
 {
     let mut out = [0.0; M];
     g(t, x, &mut out);
-    if let Some(index) = out.iter().position(|v| !v.is_finite()) {
+    // `Σ vᵢ·0` is 0 exactly when every vᵢ is finite: one branch in the common case.
+    if out.iter().fold(0.0, |acc, v| acc + v * 0.0) != 0.0
+        && let Some(index) = out.iter().position(|v| !v.is_finite())
+    {
         return Err(EventError::NonFinite {
             index,
             t,
