@@ -707,6 +707,9 @@ struct Sys<'a, M> {
     /// RCS duty cycles held over the current step by the RCS attitude hold (replacing the
     /// law's), shared with the runner.
     rcs_held: &'a std::cell::Cell<Option<[f64; MAX_RCS_THRUSTERS]>>,
+    /// Whether the phase flies the RCS attitude hold, the only case in which `rcs_held` is
+    /// ever set (so that the other phases do not copy it per evaluation).
+    rcs_hold: bool,
 }
 
 impl<'a, M> Sys<'a, M> {
@@ -740,6 +743,7 @@ impl<'a, M> Sys<'a, M> {
             constant,
             alt_cache,
             rcs_held,
+            rcs_hold: law.hold == AttitudeHold::Rcs,
         }
     }
 }
@@ -753,7 +757,9 @@ impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M> {
             Some((c, law_duty)) => {
                 c.burn_time_s = t - self.t_phase0;
                 c.gust_n = self.gust_n.get();
-                c.rcs_duty = self.rcs_held.get().unwrap_or(*law_duty);
+                if self.rcs_hold {
+                    c.rcs_duty = self.rcs_held.get().unwrap_or(*law_duty);
+                }
                 &*c
             }
             None => {
@@ -761,7 +767,9 @@ impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M> {
                     self.law
                         .controls_at(self.model.env(), t, t - self.t_phase0, x.as_slice())?;
                 c.gust_n = self.gust_n.get();
-                if let Some(d) = self.rcs_held.get() {
+                if self.rcs_hold
+                    && let Some(d) = self.rcs_held.get()
+                {
                     c.rcs_duty = d;
                 }
                 scheduled = c;
@@ -957,15 +965,16 @@ fn event_value(
     prop_index: usize,
     alt_cache: &AltitudeCache,
 ) -> f64 {
-    let r_e = Vec3::<crate::math::frames::Ecef>::new(x[0], x[1], x[2]);
-    let v_n = Vec3::<Ned>::new(x[3], x[4], x[5]);
     match signal {
         EventSignal::PhaseTime => t - t_phase0,
         EventSignal::Time => t,
-        EventSignal::Altitude => alt_cache.get(&r_e).unwrap_or_else(|| {
-            crate::world::ellipsoid::GeodeticFix::altitude(&r_e, &env.ellipsoid)
-        }),
-        EventSignal::Speed => v_n.norm(),
+        EventSignal::Altitude => {
+            let r_e = Vec3::<crate::math::frames::Ecef>::new(x[0], x[1], x[2]);
+            alt_cache.get(&r_e).unwrap_or_else(|| {
+                crate::world::ellipsoid::GeodeticFix::altitude(&r_e, &env.ellipsoid)
+            })
+        }
+        EventSignal::Speed => Vec3::<Ned>::new(x[3], x[4], x[5]).norm(),
         EventSignal::Propellant => x[prop_index],
         // Evaluated by the caller through the model.
         EventSignal::Signal(_) => f64::NAN,
