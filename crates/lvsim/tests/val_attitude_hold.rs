@@ -3,8 +3,10 @@
 //! where the surfaces have authority (the effectiveness is the exact dual-number derivative) and
 //! redistributes past a stop; a glider with linear aerodynamics held at a commanded α settles on
 //! the analytic trim deflection; a command beyond the surface's travel pins it at its stop; bad
-//! input is a named error, and a hold on α without airspeed a named failure. (The 3-DOF ↔ 6-DOF
-//! consistency of the hold on aerodynamic angles: `val_mission.rs`.)
+//! input is a named error, and a hold on α without airspeed a named failure. The same glider
+//! held at α through RCS thrusters and through a gimballed engine follows the hold law's
+//! analytic tracking lag. (The 3-DOF ↔ 6-DOF consistency of the hold on aerodynamic angles:
+//! `val_mission.rs`.)
 
 #![allow(clippy::unwrap_used)] // tests may unwrap
 
@@ -13,7 +15,9 @@ use std::path::{Path, PathBuf};
 use lvsim::math::Vec3;
 use lvsim::math::frames::Body;
 use lvsim::sim::case::load_case;
-use lvsim::sim::dynamics::{SURFACE_HOLD_OMEGA_RAD_S, surface_allocation};
+use lvsim::sim::dynamics::{
+    RCS_HOLD_OMEGA_RAD_S, SURFACE_HOLD_OMEGA_RAD_S, TVC_HOLD_OMEGA_RAD_S, surface_allocation,
+};
 use lvsim::sim::run::{RunResult, Status, run};
 use lvsim::vehicle::aero::{AeroDatabase, AeroInput, MAX_SURFACES};
 use lvsim::vehicle::aero_file::load_aero_file;
@@ -436,5 +440,86 @@ fn aero_angle_hold_without_airspeed_is_a_named_failure() {
             assert!(reason.contains("flight path is undefined"), "{reason}")
         }
         s => panic!("expected a failure, got {s:?}"),
+    }
+}
+
+/// The RCS and TVC holds on α: after the start transient the hold law's steady tracking of the
+/// rotating flight path leaves α behind the command by the analytic lag asin(2q/ωₙ) (as for
+/// the surface hold above), here with ωₙ = 2 rad/s. The RCS request is allocated once per
+/// 0.01-s step (sample and hold) and the TVC hold acts through the thrust's lateral component
+/// (whose force also rotates the path, q ≈ 0.45°/s): bound 0.02° on the law's residual
+/// (measured 2.8e-3° RCS, 5.1e-3° TVC; the lag formula is the steady state of a constant-rate
+/// target). A hold that ignored the aerodynamic moment (≈ 260 N·m at 5°) would sit
+/// M / (I_yy ωₙ²) ≈ 2.8° off.
+const RCS_TVC_LAG_LAW_TOL_DEG: f64 = 0.02;
+/// The start is 1° off the command; the critically damped law at ωₙ = 2 rad/s has decayed to
+/// (1 + ωₙt) e^{−ωₙt} ≈ 2e-7 of it after 10 s.
+const RCS_TVC_SETTLE_S: f64 = 10.0;
+
+#[test]
+fn val_aero_angle_hold_through_rcs_and_tvc_follows_the_hold_law() {
+    for (hold, vehicle, extra, omega, actuator) in [
+        (
+            "rcs",
+            "glider_rcs.vehicle.toml",
+            "",
+            RCS_HOLD_OMEGA_RAD_S,
+            "rcs_mass_flow_kg_s",
+        ),
+        (
+            "tvc",
+            "glider_tvc.vehicle.toml",
+            "throttle = 1.0, ",
+            TVC_HOLD_OMEGA_RAD_S,
+            "gimbal_pitch_deg",
+        ),
+    ] {
+        let vehicle = data().join("surface_hold").join(vehicle);
+        let mut text = case_text(
+            &vehicle,
+            6.0,
+            hold,
+            &format!("{extra}alpha_deg = 5.0"),
+            30.0,
+        );
+        if hold == "tvc" {
+            text = text.replace(
+                "aero_stage = \"glider\"\n",
+                "aero_stage = \"glider\"\nburning_tank = \"glider.propellant\"\n",
+            );
+        }
+        let r = fly(hold, &text);
+        assert!(
+            matches!(r.status, Status::Stopped { .. }),
+            "{hold}: {:?}",
+            r.status
+        );
+        let t = r.column("time_s").unwrap();
+        let alpha = r.column("alpha_deg").unwrap();
+        let q = r.column("q_deg_s").unwrap();
+        let act = r.column(actuator).unwrap();
+        // The actuator works: the aerodynamic moment (Cm ≈ −0.01 at 5°) must be held off.
+        assert!(
+            act[t.len() / 2].abs() > 1e-3,
+            "{hold}: {actuator} = {} at {} s",
+            act[t.len() / 2],
+            t[t.len() / 2]
+        );
+        let mut worst: f64 = 0.0;
+        for k in 0..t.len() {
+            assert!(alpha[k].is_finite(), "{hold}: α at {} s", t[k]);
+            if t[k] < RCS_TVC_SETTLE_S {
+                continue;
+            }
+            let lag = (2.0 * q[k].to_radians() / omega).asin().to_degrees();
+            worst = worst.max((5.0 - alpha[k] - lag).abs());
+        }
+        let n = t.len() - 1;
+        println!(
+            "{hold} hold at α = 5°: after {RCS_TVC_SETTLE_S} s |α_cmd − α − lag| ≤ {worst:.2e}°; \
+             at {} s α = {:.4}°, q = {:.4}°/s, {actuator} = {:.4}",
+            t[n], alpha[n], q[n], act[n]
+        );
+        assert!(worst < RCS_TVC_LAG_LAW_TOL_DEG, "{hold}: {worst}");
     }
 }
