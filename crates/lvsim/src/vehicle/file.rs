@@ -30,6 +30,9 @@
 //! throttle_range = [0.57, 1.0]
 //! cant_deg = [0.0, 0.0]             # optional
 //! gimbal = { max_pitch_deg = 5.0, max_yaw_deg = 5.0, max_rate_deg_s = 15.0 }   # optional
+//! # (the simulator limits gimbal positions; the rate limit is validated and kept in
+//! #  `Gimbal::max_rate_rad_s` / `Gimbal::limit` but not yet applied in flight: no actuator
+//! #  states — see the README's "Not yet")
 //! # optional curves (linear), replacing thrust_vac_n / isp_vac_s:
 //! # thrust_vac_vs_time = { x = [0, 2, 60, 62], y = [0, 1.2e6, 1.0e6, 0], extrapolation = "clamp" }  # N vs burn time (s)
 //! # isp_vac_vs_time = { x = [...], y = [...], extrapolation = "clamp" }         # s vs burn time (s)
