@@ -566,3 +566,108 @@ fn val_rcs_attitude_hold_tracks_commanded_attitude() {
         assert!(err < RCS_HOLD_TRACK_TOL_DEG, "{name}: {err}° (axis {k})");
     }
 }
+
+/// Pitch libration of a satellite in a circular orbit under the gravity-gradient torque
+/// (`gravity = { …, gradient_torque = true }`): with x along the velocity, z to nadir and the
+/// body turning with the local horizontal, θ̈ = −(3/2) n² (I_xx − I_zz)/I_yy sin 2θ (Wie,
+/// *Space Vehicle Dynamics and Control*, Section 6.4) — a pendulum in 2θ of small-amplitude
+/// period T₀ = 2π / (n √(3 (I_xx − I_zz)/I_yy)), and at amplitude θ₀ the pendulum series
+/// T = T₀ (1 + (2θ₀)²/16 + 11 (2θ₀)⁴/3072). Measured from the zero crossings of the pitch over
+/// 2 orbits (RK4, 1-s step); bound 2e-6 relative (measured 6.2e-7): the series' next term is
+/// 2e-11, the zero crossings are interpolated linearly between 60-s samples (third order at a
+/// zero of a sinusoid, ≈ 1e-7 of the period), RK4's phase error at ω h = 2e-3 is ≈ 1e-13. The
+/// amplitude term (2θ₀)²/16 = 7.6e-5 is resolved: a wrong torque constant shows as O(1).
+const GG_PERIOD_REL_TOL: f64 = 2e-6;
+/// Without the torque the same body keeps its pitch to round-off of 11,000 RK4 steps.
+const GG_OFF_PITCH_TOL_DEG: f64 = 1e-6;
+
+#[test]
+fn val_gravity_gradient_pitch_libration_period() {
+    let r0 = R_EARTH + 500e3;
+    let v0 = (MU / r0).sqrt();
+    let n = (MU / r0.powi(3)).sqrt();
+    let theta0_deg: f64 = 1.0;
+    let (ixx, iyy, izz): (f64, f64, f64) = (300.0, 200.0, 100.0);
+    let t0 = 2.0 * std::f64::consts::PI / (n * (3.0 * (ixx - izz) / iyy).sqrt());
+    let phi0 = 2.0 * theta0_deg.to_radians();
+    let t_expected = t0 * (1.0 + phi0 * phi0 / 16.0 + 11.0 * phi0.powi(4) / 3072.0);
+    // Nose east (yaw 90°), pitched up θ₀, turning with the local horizontal: ω_BI = −n about
+    // body y (= south, the negative orbit normal).
+    let init = format!(
+        "latitude_deg = 0.0\nlongitude_deg = 0.0\naltitude_m = 500000.0\nvelocity_ned_m_s = [0.0, {v0}, 0.0]\neuler_deg = [0.0, {theta0_deg}, 90.0]\nbody_rates_deg_s = [0.0, {}, 0.0]\nbody_rates_relative_to = \"inertial\"",
+        -n.to_degrees()
+    );
+    let end_s = 2.0 * 2.0 * std::f64::consts::PI / n;
+    let ph = phase(
+        "body",
+        "{ method = \"rk4\", step_s = 1.0 }",
+        end_s,
+        "aero_stage = \"none\"",
+    );
+    let env_on = std::fs::read_to_string(data().join("vacuum.env.toml"))
+        .unwrap()
+        .replace(
+            "gravity = { model = \"point_mass\" }",
+            "gravity = { model = \"point_mass\", gradient_torque = true }",
+        );
+    assert!(env_on.contains("gradient_torque = true"));
+    let dir = std::env::temp_dir().join(format!("lvsim-gg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let env_path = dir.join("gg.env.toml");
+    std::fs::write(&env_path, env_on).unwrap();
+    let on = fly(
+        "gg-orbit-on",
+        env_path.to_str().unwrap(),
+        "gg_sat.vehicle.toml",
+        6,
+        &init,
+        &ph,
+    );
+    let off = fly(
+        "gg-orbit-off",
+        "vacuum.env.toml",
+        "gg_sat.vehicle.toml",
+        6,
+        &init,
+        &ph,
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    for r in [&on, &off] {
+        assert!(matches!(r.status, Status::Stopped { .. }), "{:?}", r.status);
+    }
+    let t = on.column("time_s").unwrap();
+    let pitch = on.column("pitch_deg").unwrap();
+    let (roll, yaw) = (
+        on.column("roll_deg").unwrap(),
+        on.column("yaw_deg").unwrap(),
+    );
+    let mut crossings = Vec::new();
+    for k in 1..t.len() {
+        if (pitch[k - 1] > 0.0) != (pitch[k] > 0.0) {
+            let f = pitch[k - 1] / (pitch[k - 1] - pitch[k]);
+            crossings.push(t[k - 1] + f * (t[k] - t[k - 1]));
+        }
+    }
+    assert!(crossings.len() >= 5, "{} crossings", crossings.len());
+    let half_periods = (crossings.len() - 1) as f64;
+    let period = 2.0 * (crossings[crossings.len() - 1] - crossings[0]) / half_periods;
+    let amp = pitch.iter().fold(0.0_f64, |m, p| m.max(p.abs()));
+    let off_axis = roll
+        .iter()
+        .zip(yaw)
+        .fold(0.0_f64, |m, (r, y)| m.max(r.abs()).max((y - 90.0).abs()));
+    let rel = (period - t_expected) / t_expected;
+    println!(
+        "gravity-gradient pitch libration: period {period:.4} s, expected {t_expected:.4} s \
+         (T0 {t0:.4} s), relative {rel:.2e}; amplitude {amp:.6}°, roll/yaw excursion {off_axis:.1e}°"
+    );
+    assert!(rel.abs() < GG_PERIOD_REL_TOL, "{rel}");
+    assert!((amp - theta0_deg).abs() < 1e-3, "amplitude {amp}");
+    // Off (the default): no torque, the pitch stays θ₀.
+    let p_off = off.column("pitch_deg").unwrap();
+    let drift = p_off
+        .iter()
+        .fold(0.0_f64, |m, p| m.max((p - theta0_deg).abs()));
+    println!("without the torque: max |θ − θ₀| {drift:.1e}°");
+    assert!(drift < GG_OFF_PITCH_TOL_DEG, "{drift}");
+}

@@ -10,6 +10,8 @@
 //! start_epoch = "2025-06-01T12:00:00 UTC"   # needed with the linear rotation model
 //! altitude_reference = "ellipsoid"      # ellipsoid | geoid (needs geoid_file)
 //! gravity = { model = "j2" }            # point_mass | j2 | j2j3j4 | spherical_harmonics
+//! # gravity = { model = "j2", gradient_torque = true }   # + the 6-DOF gravity-gradient torque
+//! #                                                     # 3μ/r⁵ r_B × (I r_B) (default off)
 //! # gravity = { model = "spherical_harmonics", file = "../data/gravity/EGM96low.cof", degree = 8, order = 8 }
 //! atmosphere = { model = "us76", out_of_range = "error" }
 //! # atmosphere = { model = "nrlmsise00", f107 = 150.0, f107a = 150.0, ap = 4.0, out_of_range = "error" }
@@ -146,6 +148,9 @@ pub struct GravitySpec {
     pub degree: Option<usize>,
     /// Order (spherical harmonics).
     pub order: Option<usize>,
+    /// The 6-DOF gravity-gradient torque of the central term (default off).
+    #[serde(default)]
+    pub gradient_torque: bool,
 }
 
 /// Atmosphere model.
@@ -439,6 +444,7 @@ impl EnvironmentSpec {
             altitude_reference: altitude_reference?,
             wind: WindField::new(components),
             turbulence,
+            gravity_gradient_torque: self.gravity.gradient_torque,
         })
     }
 

@@ -69,6 +69,10 @@ pub struct Environment {
     /// Dryden turbulence parameters and seed, stepped by the simulator (sample and hold) and
     /// passed to [`Environment::evaluate`] as `gust_n`; `None` for none.
     pub turbulence: Option<(crate::env::wind::DrydenParams, u64)>,
+    /// Whether the 6-DOF model applies the gravity-gradient torque of the central term
+    /// (`gravity = { …, gradient_torque = true }`; off by default, as in the NASA NESC check
+    /// cases' models). The 3-DOF model has no moments.
+    pub gravity_gradient_torque: bool,
 }
 
 /// Everything the dynamics needs from the environment at one point and time.

@@ -1176,6 +1176,30 @@ pub struct SixDof {
 }
 
 impl SixDof {
+    /// The gravity-gradient torque about the CG (N·m, in B) of the central term of the
+    /// gravity field (applied when [`Environment::gravity_gradient_torque`] is set):
+    /// `M = 3μ/|r|⁵ · r_B × (I r_B)`, `r_B` the position from the Earth's centre resolved in B
+    /// (Markley & Crassidis, *Fundamentals of Spacecraft Attitude Determination and Control*,
+    /// 2014, eq. 3.155, with the nadir vector −r/|r|; Wie, *Space Vehicle Dynamics and
+    /// Control*, 2nd ed., Section 6.4). The first term of the expansion of the field over the
+    /// body in (body size / |r|): the zonal terms' gradient torques are J₂ ≈ 1e-3 smaller, and
+    /// the paper's equations (22b) have no gravity moment (the CG is the reference point).
+    #[cold]
+    #[inline(never)]
+    fn gravity_gradient_moment<S: Scalar>(
+        &self,
+        r_e: &Vec3<Ecef, S>,
+        t_ne: &Rotation<Ecef, Ned, S>,
+        t_bn: &Rotation<Ned, Body, S>,
+        inertia: &nalgebra::Matrix3<S>,
+    ) -> Vec3<Body, S> {
+        let r_b = *t_bn * (*t_ne * *r_e);
+        let r2 = r_e.norm_squared();
+        let k = S::c(3.0 * self.env.planet.mu_m3_s2) / (r2 * r2 * r2.sqrt());
+        let i_r = Vec3::<Body, S>::from_raw(*inertia * r_b.into_raw());
+        r_b.cross(&i_r) * k
+    }
+
     /// State derivative and the evaluation behind it.
     #[inline]
     pub fn evaluate<S: Scalar>(
@@ -1319,6 +1343,11 @@ impl SixDof {
             hold_omega(controls.hold),
         );
         let i_dot = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
+        let moment_b = if self.env.gravity_gradient_torque {
+            moment_b + self.gravity_gradient_moment(&r_e, &s.t_ne, &t_bn, &props.inertia_cg.0)
+        } else {
+            moment_b
+        };
         let need = required_moment(&props.inertia_cg.0, &i_dot, &w_bi, &accel, &m_jet) - moment_b;
         let at = AeroInput {
             mach: ev.mach,
@@ -1397,7 +1426,11 @@ impl SixDof {
             // forces give, from r × F ≈ (0, −r_x T sin δ_p, −r_x T sin δ_y) for nozzles on the
             // body x axis (r_x < 0 behind the CG); roll by an ideal moment.
             let m_req = required(accel, &m_jet);
-            let other = moment_b - ev.thrust_moment_b;
+            let other_forces = moment_b - ev.thrust_moment_b;
+            let mut other = other_forces;
+            if self.env.gravity_gradient_torque {
+                other += self.gravity_gradient_moment(&r_e, &t_ne, &t_bn, &props.inertia_cg.0);
+            }
             let need = m_req - other;
             let rx = S::c(fe.engine.position_b.x()) - props.cg_b.x();
             let thrust = ev.thrust_b.norm();
@@ -1426,7 +1459,7 @@ impl SixDof {
                 &w_be,
                 &w_bi,
             )?;
-            roll_moment = need.x() - (moment_b - other).x();
+            roll_moment = need.x() - (moment_b - other_forces).x();
         }
         let (r_dot, v_dot) = translational_rates_with(
             &self.env,
@@ -1443,6 +1476,12 @@ impl SixDof {
         let i_dot = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
         let idot_w = Vec3::<Body, S>::from_raw(i_dot.map(S::c) * w_bi.into_raw());
         let mut rhs = moment_b - w_bi.cross(&iw) - idot_w + m_jet;
+        // The gravity-gradient torque, when the environment asks for it (the holds count it
+        // among the moments they do not supply: TVC above, RCS through the free acceleration,
+        // surfaces in `surface_hold_deflections`).
+        if self.env.gravity_gradient_torque {
+            rhs += self.gravity_gradient_moment(&r_e, &t_ne, &t_bn, &inertia);
+        }
         match (&hold_accel, controls.hold) {
             // Ideal moment: exactly the commanded angular acceleration.
             (Some(accel), AttitudeHold::IdealMoment) => {
