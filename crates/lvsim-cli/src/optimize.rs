@@ -224,7 +224,7 @@ fn control_columns(m: &ThreeDofPhase, deg: &[bool]) -> Vec<(String, f64)> {
 fn point_values(m: &ThreeDofPhase, t: f64, x: &[f64], u: &[f64]) -> ([f64; 14], Vec<f64>) {
     let mut v = [f64::NAN; 14];
     let mut path = vec![f64::NAN; m.path.len()];
-    let xm = lvsim_trajopt::three_dof::model_state(&m.model, m.form, x);
+    let xm = lvsim_trajopt::three_dof::model_state(&m.model, m.form, t, x);
     let geo = |q: Quantity| quantity(&m.model, q, t, &xm, None).unwrap_or(f64::NAN);
     v[0] = geo(Quantity::Latitude).to_degrees();
     v[1] = geo(Quantity::Longitude).to_degrees();

@@ -37,6 +37,8 @@
 //! final = { altitude_m = 24384.0, speed_m_s = 762.0, flight_path_deg = -5.0 }
 //! # path = { qbar_Pa = [0.0, 5e4] }          # path constraints on quantities
 //! # integrand = "heat_flux_W_m2", lagrange_weight = 1.0
+//! # states = "ecef"                          # ecef | flight_path | eci (see below)
+//! # state_bounds = { altitude_m = [0.0, 1e5] }  # flight_path: bounds on its states (deg, m, m/s)
 //! # guess = { simulate = true }              # or tables: { time_s = [...], latitude_deg = [...], ... }
 //! # link_previous = true                     # phases after the first: continuity with the previous
 //! # link_from = "ascent"                     # or with the end of any earlier phase: a second body
@@ -87,6 +89,20 @@
 //! the control. A parameter nothing uses (no `fixed_controls`, `initial` or objective entry),
 //! an unknown parameter name, lower above upper bound, NaN and a guess outside the bounds are
 //! errors naming the key.
+//!
+//! **State coordinates** (`states`, [`StateForm`]): `"ecef"` (default) the simulator's
+//! `[r_E, v_N, m_prop]`; `"flight_path"` geodetic latitude, longitude, altitude, speed,
+//! flight-path angle and heading (then `state_bounds` takes latitude_deg, longitude_deg,
+//! altitude_m, speed_m_s, flight_path_deg, heading_deg, propellant_kg); `"eci"` position and
+//! inertial velocity in the environment's ECI frame (the frame of the thrust-axis controls and
+//! of the orbital quantities; Earth rotation angle from `earth_rotation`), the formulation of
+//! launch benchmarks. With `"ecef"` and `"eci"` only `propellant_kg` has state bounds (the
+//! position and velocity boxes are `max_radius_m`/`max_speed_m_s`; limit altitude, speed … by
+//! `path`). The model and every key are the same in all three: `initial`, `final`, `path`,
+//! objectives and guess tables are written in the quantities below and converted; with `"eci"`
+//! a full initial state needs a fixed `t0_s` (a launch site's inertial state depends on the
+//! time). Linked phases must use the same coordinates. Any other value is an error naming the
+//! key.
 //!
 //! Quantities (`initial`, `final`, `path`, `objective`): altitude_m, latitude_deg,
 //! longitude_deg, speed_m_s, flight_path_deg, heading_deg, mass_kg, propellant_kg, radius_m,
@@ -490,10 +506,11 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         let form = match p.states.as_deref() {
             None | Some("ecef") => StateForm::Ecef,
             Some("flight_path") => StateForm::FlightPath,
+            Some("eci") => StateForm::Eci,
             Some(o) => {
                 c.push(
                     format!("{key}.states"),
-                    format!("{o:?}: expected ecef or flight_path"),
+                    format!("{o:?}: expected ecef, flight_path or eci"),
                 );
                 StateForm::Ecef
             }
@@ -687,7 +704,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             None => Bound::fixed(0.0),
         };
         let mut state_bounds = match form {
-            StateForm::Ecef => {
+            StateForm::Ecef | StateForm::Eci => {
                 let mut b = vec![Bound::new(-r_max, r_max); 3];
                 b.extend([Bound::new(-v_max, v_max); 3]);
                 b
@@ -712,8 +729,8 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 (StateForm::FlightPath, "flight_path_deg") => Some((4, d2r)),
                 (StateForm::FlightPath, "heading_deg") => Some((5, d2r)),
                 (_, "propellant_kg") => Some((6, 1.0)),
-                (StateForm::Ecef, _) => {
-                    c.push(&k, "with states = \"ecef\" only propellant_kg has state bounds (limit other quantities by `path`)");
+                (StateForm::Ecef | StateForm::Eci, _) => {
+                    c.push(&k, "with states = \"ecef\" or \"eci\" only propellant_kg has state bounds (limit other quantities by `path`)");
                     None
                 }
                 _ => {
@@ -807,7 +824,21 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                     num("heading_deg").unwrap_or(0.0) * d2r,
                     prop0,
                 ],
-                _ => form_state(&model, form, &x),
+                _ => {
+                    // The ECI state of a given geodetic start depends on the start time.
+                    if form == StateForm::Eci && !matches!(p.t0_s, BoundSpec::Value(_)) {
+                        c.push(
+                            format!("{key}.t0_s"),
+                            "states = \"eci\" with a full initial state needs a fixed t0_s \
+                             (the inertial state of a given launch site depends on the time)",
+                        );
+                    }
+                    let t0 = match p.t0_s {
+                        BoundSpec::Value(v) => v,
+                        BoundSpec::Range([a, _]) => a,
+                    };
+                    form_state(&model, form, t0, &x)
+                }
             };
             for (b, v) in initial_state.iter_mut().zip(&xf) {
                 *b = Bound::fixed(*v);
@@ -1135,7 +1166,8 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
         guess.states = guess
             .states
             .iter()
-            .map(|x| form_state(&model, form, x))
+            .zip(&guess.time_s)
+            .map(|(x, &t)| form_state(&model, form, t, x))
             .collect();
         ends[pi] = Some(PhaseEnd {
             name: p.name.clone(),

@@ -61,7 +61,7 @@ fn one(m: &ThreeDofPhase, pf: &dyn PointFunctions, tr: &PhaseTrajectory) -> Phas
         propellant_kg: f64::NAN,
         error: None,
     };
-    let x0m = model_state(&m.model, m.form, &tr.states[0]);
+    let x0m = model_state(&m.model, m.form, tr.t0, &tr.states[0]);
     let mut ecef = m.clone();
     ecef.form = StateForm::Ecef;
     let sampler = match Sampler::new(pf, tr) {
@@ -87,13 +87,13 @@ fn one(m: &ThreeDofPhase, pf: &dyn PointFunctions, tr: &PhaseTrajectory) -> Phas
         });
     match result {
         Ok(xf) => {
-            let of = model_state(&m.model, m.form, &dev.optimal);
+            let of = model_state(&m.model, m.form, tr.tf, &dev.optimal);
             let d =
                 |a: usize, b: usize| ((a..b).map(|i| (xf[i] - of[i]).powi(2)).sum::<f64>()).sqrt();
             dev.position_m = d(0, 3);
             dev.velocity_m_s = d(3, 6);
             dev.propellant_kg = xf[6] - of[6];
-            dev.simulated = form_state(&m.model, m.form, xf.as_slice());
+            dev.simulated = form_state(&m.model, m.form, tr.tf, xf.as_slice());
         }
         Err(e) => dev.error = Some(e),
     }

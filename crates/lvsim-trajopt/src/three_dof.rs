@@ -5,7 +5,8 @@
 //! angles (α, β, bank μ) or a 3-2-1 attitude relative to NED (pitch, yaw, roll: regular at
 //! vertical lift-off), throttle and gimbal angles; everything not optimized is held at the
 //! phase's fixed controls. Its states are the simulator's: `r_E` (m), `v_N` (m/s) and the
-//! burning tank's propellant (kg).
+//! burning tank's propellant (kg), or the same state in other coordinates ([`StateForm`]:
+//! geodetic position and flight-path angles, or ECI position and inertial velocity).
 //!
 //! Path-constraint and endpoint quantities ([`Quantity`]) are computed from the model's own
 //! evaluation (altitude, Mach, dynamic pressure, load factor, heat flux …) or from the state
@@ -16,6 +17,8 @@ use std::sync::Arc;
 
 use lvsim::kinematics::angles::FlightPathAngles;
 use lvsim::kinematics::attitude::EulerAngles;
+use lvsim::kinematics::position::{EcefState, EciState, geodetic_rates};
+use lvsim::kinematics::rates::omega_ni_ned;
 use lvsim::math::frames::{Ecef, Eci, Ned};
 use lvsim::math::{Scalar, Vec3};
 use lvsim::sim::dynamics::{Controls, Evaluation, ThreeDof};
@@ -272,6 +275,27 @@ pub enum StateForm {
     /// `γ̇ = (v_d ḣ − v̇_d h)/V²`, `χ̇ = (v_n v̇_e − v_e v̇_n)/h²` with h = √(v_n² + v_e²) —
     /// the derivatives of `FlightPathAngles::from_v_ned` along the model's `v̇_N`.
     FlightPath,
+    /// `[r_I, v_I, m_prop]`: position and inertial velocity resolved in the environment's
+    /// Earth-centred inertial frame (m, m/s) — the frame of the `thrust_axis_*_eci` controls
+    /// and of the orbital endpoint quantities, with T_EI(t) = T_EI(α_E(t)) from
+    /// `earth_rotation` (paper eq. 6a) and ω = dα_E/dt. Smooth and nearly linear along an
+    /// ascent to orbit (the inertial velocity grows monotonically from ω × r at lift-off to
+    /// the orbital velocity, where v_N turns with the rotating NED frame), which is why
+    /// launch problems are usually posed in these coordinates (Benson's Delta III).
+    ///
+    /// The model is still the simulator's: the state is mapped to `[r_E, v_N]` by
+    /// `r_E = T_EI r_I`, `v_E = T_EI v_I − ω × r_E`, `v_N = T_NE v_E` (paper eqs. 12–14,
+    /// `kinematics::position::EciState::to_ecef_at`), and the model's rates back by the chain
+    /// rule of the inverse map `r_I = T_IE r_E`, `v_I = T_IE (v_E + ω × r_E)` with
+    /// `Ṫ_IE = T_IE [ω×]`:
+    /// `ṙ_I = T_IE (ṙ_E + ω × r_E)`,
+    /// `v̇_I = T_IE (v̇_E + ω × ṙ_E + ω × (v_E + ω × r_E))`,
+    /// `v̇_E = T_NEᵀ (v̇_N + ω_NE^N × v_N)` with the transport rate ω_NE^N of the geodetic
+    /// rates (eq. 13; `kinematics::rates::omega_ni_ned` without Earth rate). On the model's
+    /// own `ṙ_E = v_E` this is `ṙ_I = v_I`, `v̇_I = T_IE T_NEᵀ (f_N + g_N)`: Newton's law in
+    /// the inertial frame, not a second copy of it. Like the model, singular only at the
+    /// geographic poles (the NED velocity behind it).
+    Eci,
 }
 
 /// State names of the flight-path form.
@@ -285,8 +309,20 @@ pub const FLIGHT_PATH_STATE_NAMES: [&str; 7] = [
     "propellant_kg",
 ];
 
-/// The simulator's state `[r_E, v_N, m]` from a state in `form`.
-pub fn model_state<S: Scalar>(model: &ThreeDof, form: StateForm, y: &[S]) -> [S; 7] {
+/// State names of the inertial form.
+pub const ECI_STATE_NAMES: [&str; 7] = [
+    "x_eci_m",
+    "y_eci_m",
+    "z_eci_m",
+    "vx_eci_m_s",
+    "vy_eci_m_s",
+    "vz_eci_m_s",
+    "propellant_kg",
+];
+
+/// The simulator's state `[r_E, v_N, m]` from a state in `form` at time `t` (s since the
+/// environment's start: the ECI form's Earth rotation angle).
+pub fn model_state<S: Scalar>(model: &ThreeDof, form: StateForm, t: S, y: &[S]) -> [S; 7] {
     match form {
         StateForm::Ecef => [y[0], y[1], y[2], y[3], y[4], y[5], y[6]],
         StateForm::FlightPath => {
@@ -299,11 +335,22 @@ pub fn model_state<S: Scalar>(model: &ThreeDof, form: StateForm, y: &[S]) -> [S;
             .to_v_ned();
             [r.x(), r.y(), r.z(), v.x(), v.y(), v.z(), y[6]]
         }
+        StateForm::Eci => {
+            let e = EciState {
+                r_ib_i: Vec3::<Eci, S>::new(y[0], y[1], y[2]),
+                v_ib_i: Vec3::<Eci, S>::new(y[3], y[4], y[5]),
+            }
+            .to_ecef_at(&model.env.rotation, t);
+            let (_, v) = e.to_geodetic(&model.env.ellipsoid);
+            let r = e.r_eb_e;
+            [r.x(), r.y(), r.z(), v.x(), v.y(), v.z(), y[6]]
+        }
     }
 }
 
-/// A state in `form` from the simulator's state (f64; for guesses and outputs).
-pub fn form_state(model: &ThreeDof, form: StateForm, x: &[f64]) -> Vec<f64> {
+/// A state in `form` from the simulator's state at time `t` (f64; for guesses and outputs):
+/// the inverse of [`model_state`].
+pub fn form_state(model: &ThreeDof, form: StateForm, t: f64, x: &[f64]) -> Vec<f64> {
     match form {
         StateForm::Ecef => x.to_vec(),
         StateForm::FlightPath => {
@@ -314,7 +361,49 @@ pub fn form_state(model: &ThreeDof, form: StateForm, x: &[f64]) -> Vec<f64> {
             let fp = FlightPathAngles::from_v_ned(&Vec3::<Ned>::new(x[3], x[4], x[5]));
             vec![geo.lat, geo.lon, geo.alt, fp.speed, fp.gamma, fp.chi, x[6]]
         }
+        StateForm::Eci => {
+            let r_e = Vec3::<Ecef>::new(x[0], x[1], x[2]);
+            let geo = GeodeticPosition::from_ecef(&r_e, &model.env.ellipsoid);
+            let i = EcefState {
+                r_eb_e: r_e,
+                v_eb_e: geo.t_ne().transpose() * Vec3::<Ned>::new(x[3], x[4], x[5]),
+            }
+            .to_eci_at(&model.env.rotation, t);
+            let (r, v) = (i.r_ib_i, i.v_ib_i);
+            vec![r.x(), r.y(), r.z(), v.x(), v.y(), v.z(), x[6]]
+        }
     }
+}
+
+/// The ECI form's rates `[ṙ_I, v̇_I]` from the model's `[ṙ_E, v̇_N]` (`dx`) at the simulator's
+/// state `xm` and time `t`: the chain rule of [`StateForm::Eci`]'s map (see there).
+fn eci_rates<S: Scalar>(model: &ThreeDof, t: S, xm: &[S; 7], dx: &[S]) -> [S; 6] {
+    let env = &model.env;
+    let w = S::c(env.rotation.rate_rad_s());
+    // ω × a for ω = [0, 0, ω] (the same components in I and E).
+    let wx = |a: Vec3<Ecef, S>| Vec3::<Ecef, S>::new(-w * a.y(), w * a.x(), S::c(0.0));
+    let r_e = Vec3::<Ecef, S>::new(xm[0], xm[1], xm[2]);
+    let v_n = Vec3::<Ned, S>::new(xm[3], xm[4], xm[5]);
+    let r_dot_e = Vec3::<Ecef, S>::new(dx[0], dx[1], dx[2]);
+    let v_dot_n = Vec3::<Ned, S>::new(dx[3], dx[4], dx[5]);
+    let pos = GeodeticPosition::from_ecef(&r_e, &env.ellipsoid);
+    let rates = geodetic_rates(&env.ellipsoid, &pos, &v_n);
+    // Transport rate ω_NE^N: ω_NI^N without the Earth rate.
+    let w_ne = omega_ni_ned(pos.lat, rates.lat_dot, rates.lon_dot, S::c(0.0));
+    let t_en = pos.t_ne().transpose();
+    let v_e = t_en * v_n;
+    let v_dot_e = t_en * (v_dot_n + w_ne.cross(&v_n));
+    let t_ie = env.rotation.t_ei(t).transpose();
+    let r_dot_i: Vec3<Eci, S> = t_ie * (r_dot_e + wx(r_e));
+    let v_dot_i: Vec3<Eci, S> = t_ie * (v_dot_e + wx(r_dot_e) + wx(v_e + wx(r_e)));
+    [
+        r_dot_i.x(),
+        r_dot_i.y(),
+        r_dot_i.z(),
+        v_dot_i.x(),
+        v_dot_i.y(),
+        v_dot_i.z(),
+    ]
 }
 
 /// State names of the 3-DOF model (the simulator's layout).
@@ -410,7 +499,7 @@ impl ThreeDofPhase {
         x: &[S],
         u: &[S],
     ) -> Result<(SVector<S, 7>, Evaluation<S>), ModelError> {
-        let xm = model_state(&self.model, self.form, x);
+        let xm = model_state(&self.model, self.form, t, x);
         self.evaluate_model_state(t, &xm, u, true)
     }
 
@@ -587,6 +676,7 @@ impl PhaseModel for ThreeDofPhase {
                 .iter()
                 .map(|s| s.to_string())
                 .collect(),
+            StateForm::Eci => ECI_STATE_NAMES.iter().map(|s| s.to_string()).collect(),
         }
     }
     fn control_names(&self) -> Vec<String> {
@@ -604,7 +694,7 @@ impl PhaseModel for ThreeDofPhase {
         path: &mut [S],
         integrand: &mut [S],
     ) -> Result<(), ModelError> {
-        let xm = model_state(&self.model, self.form, x);
+        let xm = model_state(&self.model, self.form, t, x);
         // The evaluation is needed only by path constraints and integrands.
         let needs_evaluation = !self.path.is_empty() || self.integrand.is_some();
         let (dx, ev) = if needs_evaluation {
@@ -624,11 +714,7 @@ impl PhaseModel for ThreeDofPhase {
             StateForm::FlightPath => {
                 let v = Vec3::<Ned, S>::new(xm[3], xm[4], xm[5]);
                 let pos = GeodeticPosition::new(x[0], x[1], x[2]);
-                let r = lvsim::kinematics::position::geodetic_rates(
-                    &self.model.env.ellipsoid,
-                    &pos,
-                    &v,
-                );
+                let r = geodetic_rates(&self.model.env.ellipsoid, &pos, &v);
                 let (vn, ve, vd) = (v.x(), v.y(), v.z());
                 let (an, ae, ad) = (dx[3], dx[4], dx[5]);
                 let h2 = vn * vn + ve * ve;
@@ -641,6 +727,10 @@ impl PhaseModel for ThreeDofPhase {
                 f[3] = (vn * an + ve * ae + vd * ad) / speed;
                 f[4] = (vd * hdot - ad * h) / (speed * speed);
                 f[5] = (vn * ae - ve * an) / h2;
+                f[6] = dx[6];
+            }
+            StateForm::Eci => {
+                f[..6].copy_from_slice(&eci_rates(&self.model, t, &xm, dx.as_slice()));
                 f[6] = dx[6];
             }
         }
@@ -676,7 +766,7 @@ impl EndpointFunction for EndQuantity {
                 self.quantity.name()
             )));
         }
-        let xm = model_state(&self.model, self.form, &e[..7]);
+        let xm = model_state(&self.model, self.form, e[7], &e[..7]);
         quantity(&self.model, self.quantity, e[7], &xm, None)
     }
 }
