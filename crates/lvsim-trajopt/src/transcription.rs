@@ -7,7 +7,10 @@
 //! input slot maps to the parameter's column at every point; then t₀ and t_f.
 //! **Constraints**, phase by phase: the defect rows (state by state), the path functions at every collocated point,
 //! control-rate limits between consecutive collocated points, the boundary conditions, the
-//! duration bound; then the linkages, then the boundary values given by parameters.
+//! duration bound; then the linkages, then the boundary values given by parameters. Linear
+//! rows whose variables the bounds all fix (the duration of a phase with fixed t₀ and t_f,
+//! the time linkage between two such phases) are checked at build time and left out: as
+//! `0 = 0` rows they would make the constraint Jacobian rank-deficient.
 //!
 //! **Derivatives.** The model is evaluated once per collocated point on dual vectors: the
 //! per-point Jacobian block (outputs × `[x, u, t]`) and the Hessian of the multiplier-weighted
@@ -72,6 +75,19 @@ pub enum TranscriptionError {
     /// An index out of range (linkage, objective).
     #[error("{0}")]
     Index(String),
+    /// A linear constraint between variables that the bounds fix (a duration, a linkage)
+    /// that their fixed values violate.
+    #[error("{what}: the fixed values give {value}, outside [{lo}, {hi}]")]
+    FixedRow {
+        /// The constraint.
+        what: String,
+        /// Its value at the fixed variables.
+        value: f64,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
     /// The guess cannot be used.
     #[error("phase `{phase}`: initial guess invalid: {reason}")]
     Guess {
@@ -206,6 +222,19 @@ impl PhaseLayout {
 
 /// Observer of solver iterations; `false` stops the solver.
 pub type IterationHook<'p> = Box<dyn FnMut(&IterationInfo) -> bool + 'p>;
+
+/// Relative tolerance (of the largest fixed value) within which a linkage between fixed
+/// variables counts as satisfied: round-off of the sums that computed the fixed values
+/// (e.g. staging times 75.2 + 75.2), far below any intended jump.
+const FIXED_ROW_RTOL: f64 = 1e-12;
+
+/// The value of the linear row `Σ c_i x_i` when the bounds fix all its variables, else `None`.
+fn fixed_row(lo: &[f64], hi: &[f64], terms: &[(usize, f64)]) -> Option<f64> {
+    terms
+        .iter()
+        .map(|&(i, c)| (lo[i] == hi[i]).then(|| c * lo[i]))
+        .sum()
+}
 
 /// A transcribed problem, implementing [`Nlp`] in scaled variables.
 pub struct Transcription<'p> {
@@ -803,12 +832,23 @@ impl<'p> Transcription<'p> {
                     hess_idx,
                 });
             }
-            // Duration row t_f − t₀ ∈ duration (always present: keeps T > 0 explicit).
-            {
+            // Duration row t_f − t₀ ∈ duration (keeps T > 0 explicit), unless the bounds fix
+            // both times (then it is checked here: a row without free variables).
+            let (lo, hi) = (ph.duration.lo.max(0.0), ph.duration.hi);
+            if let Some(v) = fixed_row(&var_lo, &var_hi, &[(tf, 1.0), (t0, -1.0)]) {
+                if !(v >= lo && v <= hi) {
+                    return Err(TranscriptionError::FixedRow {
+                        what: format!("phase `{name}`: duration t_f − t0"),
+                        value: v,
+                        lo,
+                        hi,
+                    });
+                }
+            } else {
                 let row = m;
                 m += 1;
-                con_lo.push(ph.duration.lo.max(0.0));
-                con_hi.push(ph.duration.hi);
+                con_lo.push(lo);
+                con_hi.push(hi);
                 g_scale.push(tscale);
                 let terms = vec![(tf, 1.0), (t0, -1.0)];
                 for &(v, c) in &terms {
@@ -863,11 +903,43 @@ impl<'p> Transcription<'p> {
                 };
             let (fa, xa, ta) = get(l.from)?;
             let (fb, xb, tb) = get(l.to)?;
+            // A linkage row between two fixed variables (e.g. the staging times of phases
+            // with fixed t0 and tf) has no free variable: a zero row of the constraint
+            // Jacobian, which makes it rank-deficient (IPOPT then regularizes every step and
+            // needs twice the iterations on Delta III). Such rows are checked and left out.
+            let skip_fixed = |terms: &[(usize, f64)], target: f64, what: String| match fixed_row(
+                &var_lo, &var_hi, terms,
+            ) {
+                None => Ok(false),
+                Some(v)
+                    if (v - target).abs()
+                        <= FIXED_ROW_RTOL
+                            * terms
+                                .iter()
+                                .map(|&(i, _)| var_lo[i].abs())
+                                .fold(1.0, f64::max) =>
+                {
+                    Ok(true)
+                }
+                Some(v) => Err(TranscriptionError::FixedRow {
+                    what,
+                    value: v,
+                    lo: target,
+                    hi: target,
+                }),
+            };
             for &(ia, ib, jump) in &l.states {
                 if ia >= fa.dims.nx || ib >= fb.dims.nx {
                     return Err(TranscriptionError::Index(format!(
                         "linkage {li}: state index out of range ({ia} → {ib})"
                     )));
+                }
+                if skip_fixed(
+                    &[(xb + ib, 1.0), (xa + ia, -1.0)],
+                    jump,
+                    format!("linkage {li}: state {ia} → {ib}"),
+                )? {
+                    continue;
                 }
                 let row = m;
                 m += 1;
@@ -880,7 +952,8 @@ impl<'p> Transcription<'p> {
                 }
                 linear_rows.push((row, terms));
             }
-            if l.time {
+            if l.time && !skip_fixed(&[(tb, 1.0), (ta, -1.0)], 0.0, format!("linkage {li}: time"))?
+            {
                 let row = m;
                 m += 1;
                 con_lo.push(0.0);
