@@ -6,8 +6,10 @@
 # - Betts' shuttle (max crossrange), separated Hermite–Simpson, N = 100, 200, 400 on both sides
 #   (same transcription; lvsim's model is its general 3-DOF vehicle model, CasADi's the
 #   textbook equations).
-# - Delta III ascent: CasADi with Hermite–Simpson, 20/40/80 intervals per phase; lvsim with
-#   its problem file's LGR (8 intervals × degree 4 per phase) and with HS 20 (see README).
+# - Delta III ascent: CasADi with Hermite–Simpson, 20 intervals per phase; lvsim with the
+#   benchmark's own formulation (examples/trajopt/delta-iii-ascent-eci.toml: ECI states,
+#   thrust-axis controls, the benchmark's guess) in HS 20 (CasADi's transcription) and LGR
+#   (8 intervals × degree 4 per phase), and its pitch/yaw file's LGR 8 × 4 (see README).
 # Times are the best of REPEAT runs (default 3). "total" = problem set-up + derivative build
 # + solve; "solve" = time inside IPOPT (including the derivative evaluations it calls).
 # Needs python3 (pip installs casadi if missing) and IPOPT (scripts/setup.sh).
@@ -22,9 +24,10 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 echo "lvsim: shuttle HS 100 200 400 ..." >&2
 "$bin" examples/trajopt/betts-shuttle-crossrange.toml --method hs --repeat "$REPEAT" 100 200 400 > "$tmp/lv_shuttle.jsonl"
-echo "lvsim: Delta III LGR 8x4, HS 20 ..." >&2
-"$bin" examples/trajopt/delta-iii-ascent.toml --method radau:4 --repeat "$REPEAT" 8 > "$tmp/lv_d3.jsonl"
-"$bin" examples/trajopt/delta-iii-ascent.toml --method hs --repeat "$REPEAT" 20 >> "$tmp/lv_d3.jsonl"
+echo "lvsim: Delta III ECI HS 20, ECI LGR 8x4, pitch/yaw LGR 8x4 ..." >&2
+"$bin" examples/trajopt/delta-iii-ascent-eci.toml --method hs --repeat "$REPEAT" 20 | sed 's/"method": "/"method": "ECI /' > "$tmp/lv_d3.jsonl"
+"$bin" examples/trajopt/delta-iii-ascent-eci.toml --method radau:4 --repeat "$REPEAT" 8 | sed 's/"method": "/"method": "ECI /' >> "$tmp/lv_d3.jsonl"
+"$bin" examples/trajopt/delta-iii-ascent.toml --method radau:4 --repeat "$REPEAT" 8 | sed 's/"method": "/"method": "pitch-yaw /' >> "$tmp/lv_d3.jsonl"
 echo "CasADi ..." >&2
 if [[ "${SKIP_CASADI:-0}" != 1 ]]; then
   SHUTTLE_N="100 200 400" DELTA3_N="20" REPEAT="$REPEAT" bash bench/trajopt/casadi/run_all.sh >&2
