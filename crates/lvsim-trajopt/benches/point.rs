@@ -96,6 +96,44 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         })
     });
+    grp.bench_function("jacobian_tape", |b| {
+        b.iter(|| m.jacobian_tape(black_box(&z), &mut out, &mut jac).unwrap())
+    });
+    grp.bench_function("hessian_active_tape", |b| {
+        b.iter(|| {
+            m.hessian_active_tape(
+                active,
+                black_box(&z),
+                2000.0,
+                &w_f,
+                0.0,
+                &w_p,
+                &mut phi,
+                &mut gp,
+                &mut h,
+            )
+            .unwrap()
+        })
+    });
+    grp.bench_function("hessian_tape_all_inputs", |b| {
+        b.iter(|| {
+            m.hessian_active_tape(
+                all,
+                black_box(&z),
+                2000.0,
+                &w_f,
+                0.0,
+                &w_p,
+                &mut phi,
+                &mut gp,
+                &mut h,
+            )
+            .unwrap()
+        })
+    });
+    grp.bench_function("structure", |b| {
+        b.iter(|| m.structure(black_box(&z)).unwrap())
+    });
     grp.finish();
 }
 

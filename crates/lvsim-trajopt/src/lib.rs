@@ -22,5 +22,6 @@ pub mod problem;
 pub mod refine;
 pub mod resim;
 pub mod solve;
+pub mod tape;
 pub mod three_dof;
 pub mod transcription;

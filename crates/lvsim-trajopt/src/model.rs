@@ -65,7 +65,7 @@ pub enum ModelError {
 /// A set of point inputs (bit `i` set: input `z_i` is active, i.e. seeded in the Hessian
 /// pass). Holds up to [`MAX_POINT_INPUTS`] inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct InputMask(u32);
+pub struct InputMask(pub(crate) u32);
 
 impl InputMask {
     /// No input.
@@ -207,6 +207,24 @@ pub trait PointFunctions: Send + Sync {
         grad_phi_t: &mut [f64],
         hess: &mut [f64],
     ) -> Result<(), ModelError>;
+    /// TEMP: the tape Jacobian.
+    fn jacobian_tape(&self, z: &[f64], out: &mut [f64], jac: &mut [f64]) -> Result<(), ModelError>;
+    /// TEMP: the tape Hessian.
+    #[allow(clippy::too_many_arguments)]
+    fn hessian_active_tape(
+        &self,
+        active: InputMask,
+        z: &[f64],
+        duration: f64,
+        w_f: &[f64],
+        w_l: f64,
+        w_p: &[f64],
+        phi_t: &mut f64,
+        grad_phi_t: &mut [f64],
+        hess: &mut [f64],
+    ) -> Result<(), ModelError>;
+    /// Structural sparsity at `z` (see [`crate::tape::PointStructure`]).
+    fn structure(&self, z: &[f64]) -> Result<crate::tape::PointStructure, ModelError>;
     /// As [`PointFunctions::hessian`], seeding only the inputs in `active` (see the module
     /// doc): the rows and columns of `hess` and the entries of `grad_phi_t` of the other
     /// inputs are set to zero. Exact (equal to [`PointFunctions::hessian`]) when the excluded
@@ -233,7 +251,7 @@ fn check_finite(v: &[f64], what: &'static str, t: f64) -> Result<(), ModelError>
     }
 }
 
-fn eval_split<M: PhaseModel + ?Sized, S: Scalar>(
+pub(crate) fn eval_split<M: PhaseModel + ?Sized, S: Scalar>(
     m: &M,
     d: Dims,
     zs: &[S],
@@ -281,7 +299,7 @@ fn jacobian_n<M: PhaseModel + ?Sized, const N: usize>(
 
 /// `slot[i]`: the seed slot of input `i` (consecutive over the active inputs of the first
 /// `nz`), `usize::MAX` for inert ones.
-fn seed_slots(active: InputMask, nz: usize) -> [usize; MAX_POINT_INPUTS] {
+pub(crate) fn seed_slots(active: InputMask, nz: usize) -> [usize; MAX_POINT_INPUTS] {
     let mut slot = [usize::MAX; MAX_POINT_INPUTS];
     let mut k = 0;
     for (i, s) in slot.iter_mut().enumerate().take(nz) {
@@ -488,6 +506,34 @@ impl<M: PhaseModel> PointFunctions for M {
         let t = z[d.nz() - 1];
         check_finite(out, "value", t)?;
         check_finite(&jac[..d.nout() * d.nz()], "Jacobian", t)
+    }
+    fn jacobian_tape(&self, z: &[f64], out: &mut [f64], jac: &mut [f64]) -> Result<(), ModelError> {
+        let d = PhaseModel::dims(self);
+        crate::tape::jacobian(self, z, out, jac)?;
+        let t = z[d.nz() - 1];
+        check_finite(out, "value", t)?;
+        check_finite(&jac[..d.nout() * d.nz()], "Jacobian", t)
+    }
+    fn hessian_active_tape(
+        &self,
+        active: InputMask,
+        z: &[f64],
+        duration: f64,
+        w_f: &[f64],
+        w_l: f64,
+        w_p: &[f64],
+        phi_t: &mut f64,
+        grad_phi_t: &mut [f64],
+        hess: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let nz = PhaseModel::dims(self).nz();
+        crate::tape::hessian_active(
+            self, active, z, duration, w_f, w_l, w_p, phi_t, grad_phi_t, hess,
+        )?;
+        check_finite(&hess[..nz * nz], "Hessian", z[nz - 1])
+    }
+    fn structure(&self, z: &[f64]) -> Result<crate::tape::PointStructure, ModelError> {
+        crate::tape::structure(self, z)
     }
     fn hessian(
         &self,
