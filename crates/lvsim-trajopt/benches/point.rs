@@ -1,7 +1,8 @@
 //! Per-point cost of the model derivatives on the Betts shuttle entry problem
-//! (flight-path states, α and bank controls: n_z = 10): values, Jacobian, the reference
-//! Hessian (full Dual2 pass over all inputs), the Hessian over the active inputs only (the
-//! transcription's path) and the packed pass over all inputs.
+//! (flight-path states, α and bank controls: n_z = 10): values, Jacobian (forward duals, and
+//! through the tape), the reference Hessian (full Dual2 pass over all inputs), the Hessian
+//! over the active inputs only (the transcription's path: packed Dual2, and the tape), both
+//! over all inputs, and the tape's structural sparsity.
 
 #![allow(clippy::unwrap_used, clippy::panic)] // benchmark set-up may unwrap
 
@@ -35,6 +36,7 @@ fn bench(c: &mut Criterion) {
     }
     eprintln!("n_z = {}, active inputs = {}", d.nz(), active.count());
     let z = point(g.time_s.len() / 2);
+    eprintln!("tape: {} nodes", m.structure(&z).unwrap().tape_nodes);
     let w_f = vec![0.3; d.nx];
     let w_p = vec![0.1; d.np];
     let mut phi = 0.0;
@@ -78,7 +80,8 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         })
     });
-    // The packed type over all inputs (no inert-input reduction), to separate the two gains.
+    // The packed type and the tape over all inputs (no inert-input reduction), to separate
+    // the two gains.
     let all = InputMask::all(d.nz());
     grp.bench_function("hessian_packed_all_inputs", |b| {
         b.iter(|| {

@@ -207,9 +207,16 @@ pub trait PointFunctions: Send + Sync {
         grad_phi_t: &mut [f64],
         hess: &mut [f64],
     ) -> Result<(), ModelError>;
-    /// TEMP: the tape Jacobian.
+    /// As [`PointFunctions::jacobian`], through the recording tape ([`crate::tape`]) instead
+    /// of forward dual vectors: the same result to round-off and slightly slower on the
+    /// shuttle model (4.3 µs against 4.0 µs per point), so [`PointFunctions::jacobian`]
+    /// keeps the duals.
     fn jacobian_tape(&self, z: &[f64], out: &mut [f64], jac: &mut [f64]) -> Result<(), ModelError>;
-    /// TEMP: the tape Hessian.
+    /// As [`PointFunctions::hessian_active`], through the recording tape
+    /// ([`crate::tape`], forward over reverse): 7.6 µs against 26 µs per shuttle point, equal
+    /// to the reference to round-off relative to the block (`tests/val_tape.rs`). Not yet the
+    /// transcription's path: on entries that cancel to ~0 it differs from the reference by
+    /// round-off of the block's scale, which `tests/hessian_active.rs` does not allow.
     #[allow(clippy::too_many_arguments)]
     fn hessian_active_tape(
         &self,
@@ -223,7 +230,9 @@ pub trait PointFunctions: Send + Sync {
         grad_phi_t: &mut [f64],
         hess: &mut [f64],
     ) -> Result<(), ModelError>;
-    /// Structural sparsity at `z` (see [`crate::tape::PointStructure`]).
+    /// Structural sparsity at `z` (see [`crate::tape::PointStructure`]): the inputs each
+    /// output depends on and the Hessian entries that can be non-zero, for the branches the
+    /// model takes at `z`.
     fn structure(&self, z: &[f64]) -> Result<crate::tape::PointStructure, ModelError>;
     /// As [`PointFunctions::hessian`], seeding only the inputs in `active` (see the module
     /// doc): the rows and columns of `hess` and the entries of `grad_phi_t` of the other

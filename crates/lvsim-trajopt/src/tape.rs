@@ -1,6 +1,7 @@
 //! A recording scalar (operation tape) for exact first and second derivatives of the point
-//! functions, the fast path of [`crate::model::PointFunctions::jacobian`] and
-//! [`crate::model::PointFunctions::hessian_active`].
+//! functions: [`crate::model::PointFunctions::hessian_active_tape`], the tape Jacobian
+//! [`crate::model::PointFunctions::jacobian_tape`] and the structural sparsity
+//! [`crate::model::PointFunctions::structure`].
 //!
 //! **Method.** The phase model is evaluated once on [`Ad`], a `Copy` scalar of a value and a
 //! node index. Every operation on non-constant arguments appends one node to a thread-local
@@ -789,69 +790,50 @@ fn loc(a: u32, base: u32) -> usize {
     (a - base) as usize
 }
 
-/// Forward vector sweep: `tan[k·w..(k+1)·w]` is the tangent of node `k`, the first `w`
-/// nodes being the independent variables (seeded with unit vectors).
-fn forward(nodes: &[Node], base: u32, w: usize, tan: &mut Vec<f64>) {
-    let n = nodes.len();
-    if tan.len() < n * w {
-        tan.resize(n * w, 0.0);
+/// The first `n` rows of width `W` of `buf` (grown, never shrunk; contents unspecified).
+fn rows<const W: usize>(buf: &mut Vec<f64>, n: usize) -> &mut [[f64; W]] {
+    if buf.len() < n * W {
+        buf.resize(n * W, 0.0);
     }
+    buf[..n * W].as_chunks_mut::<W>().0
+}
+
+/// Forward vector sweep: `tan[k]` is the tangent of node `k` (lanes beyond the number of
+/// variables stay zero), the first nodes being the independent variables, seeded with
+/// unit vectors (at most `W`). The width is a compile-time constant so that each node's
+/// update is a fixed-length vector operation.
+fn forward<const W: usize>(nodes: &[Node], base: u32, tan: &mut [[f64; W]]) {
     for (k, nd) in nodes.iter().enumerate() {
-        let (prev, cur) = tan.split_at_mut(k * w);
-        let cur = &mut cur[..w];
+        let (prev, cur) = tan.split_at_mut(k);
+        let cur = &mut cur[0];
         if nd.a == NONE {
-            cur.fill(0.0);
-            if k < w {
+            *cur = [0.0; W];
+            if k < W {
                 cur[k] = 1.0;
             }
             continue;
         }
-        let a = loc(nd.a, base);
-        let ta = &prev[a * w..(a + 1) * w];
+        let ta = &prev[loc(nd.a, base)];
         if nd.b == NONE {
             let da = nd.da;
-            for (c, x) in cur.iter_mut().zip(ta) {
-                *c = da * x;
-            }
+            *cur = std::array::from_fn(|j| da * ta[j]);
         } else {
-            let b = loc(nd.b, base);
-            let tb = &prev[b * w..(b + 1) * w];
+            let tb = &prev[loc(nd.b, base)];
             let (da, db) = (nd.da, nd.db);
-            for ((c, x), y) in cur.iter_mut().zip(ta).zip(tb) {
-                *c = da * x + db * y;
-            }
+            *cur = std::array::from_fn(|j| da * ta[j] + db * tb[j]);
         }
     }
 }
 
-/// Writes the tangent of output `o` (zeros for a constant) into `row`.
-fn tangent_of(o: &Ad, base: u32, w: usize, tan: &[f64], row: &mut [f64]) {
-    if o.i == NONE {
-        row.fill(0.0);
-    } else {
-        let k = loc(o.i, base);
-        row.copy_from_slice(&tan[k * w..(k + 1) * w]);
-    }
-}
-
-/// `row += f·x`.
-#[inline]
-fn axpy(row: &mut [f64], f: f64, x: &[f64]) {
-    for (r, v) in row.iter_mut().zip(x) {
-        *r += f * v;
-    }
-}
-
 /// Reverse sweep of the scalar adjoints `adj` (seeded by the caller) and their tangents
-/// `sadj` (width `w`, from the forward tangents `tan`). Only nodes reached backwards from a
-/// seeded node (`live`) are visited.
-fn reverse2(
+/// `sadj` (zero on entry; from the forward tangents `tan`). Only nodes reached backwards
+/// from a seeded node (`live`) are visited.
+fn reverse2<const W: usize>(
     nodes: &[Node],
     base: u32,
-    w: usize,
-    tan: &[f64],
+    tan: &[[f64; W]],
     adj: &mut [f64],
-    sadj: &mut [f64],
+    sadj: &mut [[f64; W]],
     live: &mut [bool],
 ) {
     for k in (0..nodes.len()).rev() {
@@ -860,37 +842,49 @@ fn reverse2(
             continue;
         }
         let ab = adj[k];
-        let (prev, cur) = sadj.split_at_mut(k * w);
-        let sk = &cur[..w];
+        let (prev, cur) = sadj.split_at_mut(k);
+        let sk = &cur[0];
         let a = loc(nd.a, base);
         live[a] = true;
         adj[a] += nd.da * ab;
-        let ta = &tan[a * w..(a + 1) * w];
+        let ta = &tan[a];
+        let da = nd.da;
         if nd.b == NONE {
-            let sa = &mut prev[a * w..(a + 1) * w];
-            axpy(sa, nd.da, sk);
-            if nd.nl != 0 {
-                axpy(sa, ab * nd.daa, ta);
+            let sa = &mut prev[a];
+            if nd.nl == 0 {
+                for (j, s) in sa.iter_mut().enumerate() {
+                    *s += da * sk[j];
+                }
+            } else {
+                let caa = ab * nd.daa;
+                for (j, s) in sa.iter_mut().enumerate() {
+                    *s += da * sk[j] + caa * ta[j];
+                }
             }
             continue;
         }
         let b = loc(nd.b, base);
         live[b] = true;
         adj[b] += nd.db * ab;
-        let tb = &tan[b * w..(b + 1) * w];
+        let db = nd.db;
+        // a and b may be the same node (x·x): two separate updates.
         if nd.nl == 0 {
-            axpy(&mut prev[a * w..(a + 1) * w], nd.da, sk);
-            axpy(&mut prev[b * w..(b + 1) * w], nd.db, sk);
-        } else {
-            let (caa, cab, cbb) = (ab * nd.daa, ab * nd.dab, ab * nd.dbb);
-            // a and b may be the same node (x·x): two separate updates.
-            for (((s, &x), &ya), &yb) in prev[a * w..(a + 1) * w].iter_mut().zip(sk).zip(ta).zip(tb)
-            {
-                *s += nd.da * x + caa * ya + cab * yb;
+            for (j, s) in prev[a].iter_mut().enumerate() {
+                *s += da * sk[j];
             }
-            for (((s, &x), &ya), &yb) in prev[b * w..(b + 1) * w].iter_mut().zip(sk).zip(ta).zip(tb)
-            {
-                *s += nd.db * x + cab * ya + cbb * yb;
+            for (j, s) in prev[b].iter_mut().enumerate() {
+                *s += db * sk[j];
+            }
+        } else {
+            let tb = &tan[b];
+            let (caa, cab, cbb) = (ab * nd.daa, ab * nd.dab, ab * nd.dbb);
+            let ua: [f64; W] = std::array::from_fn(|j| da * sk[j] + caa * ta[j] + cab * tb[j]);
+            let ub: [f64; W] = std::array::from_fn(|j| db * sk[j] + cab * ta[j] + cbb * tb[j]);
+            for (s, u) in prev[a].iter_mut().zip(ua) {
+                *s += u;
+            }
+            for (s, u) in prev[b].iter_mut().zip(ub) {
+                *s += u;
             }
         }
     }
@@ -928,6 +922,19 @@ fn output_buffer(d: Dims) -> Result<[Ad; 3 * MAX_POINT_INPUTS], ModelError> {
     Ok([Ad::cst(0.0); 3 * MAX_POINT_INPUTS])
 }
 
+/// Calls `$f::<W>` with the smallest sweep width `W ≥ $n` (only the sweeps are
+/// instantiated per width, not the model).
+macro_rules! by_width {
+    ($n:expr, $f:ident, $($a:expr),*) => {
+        match $n {
+            0..=4 => $f::<4>($($a),*),
+            5..=8 => $f::<8>($($a),*),
+            9..=10 => $f::<10>($($a),*),
+            _ => $f::<MAX_POINT_INPUTS>($($a),*),
+        }
+    };
+}
+
 /// Outputs and their Jacobian w.r.t. `z` (row-major `nout × nz`), as
 /// [`crate::model::PointFunctions::jacobian`] (without the finiteness check).
 pub(crate) fn jacobian<M: PhaseModel + ?Sized>(
@@ -941,16 +948,39 @@ pub(crate) fn jacobian<M: PhaseModel + ?Sized>(
     let mut o = output_buffer(d)?;
     let rec = Recording::begin();
     record(m, &rec, InputMask::all(nz), z, &mut o[..nout])?;
-    rec.nodes(|nodes, base| {
-        WORK.with(|w| {
-            let w = &mut *w.borrow_mut();
-            forward(nodes, base, nz, &mut w.tan);
-            for (r, or) in o[..nout].iter().enumerate() {
-                out[r] = or.v;
-                tangent_of(or, base, nz, &w.tan, &mut jac[r * nz..(r + 1) * nz]);
+    rec.nodes(|nodes, base| by_width!(nz, jacobian_sweep, nodes, base, &o[..nout], out, jac))
+}
+
+fn jacobian_sweep<const W: usize>(
+    nodes: &[Node],
+    base: u32,
+    o: &[Ad],
+    out: &mut [f64],
+    jac: &mut [f64],
+) {
+    let nz = jac.len() / o.len().max(1);
+    WORK.with(|w| {
+        let w = &mut *w.borrow_mut();
+        let tan = rows::<W>(&mut w.tan, nodes.len());
+        forward(nodes, base, tan);
+        for (r, or) in o.iter().enumerate() {
+            out[r] = or.v;
+            let row = &mut jac[r * nz..(r + 1) * nz];
+            if or.i == NONE {
+                row.fill(0.0);
+            } else {
+                row.copy_from_slice(&tan[loc(or.i, base)][..nz]);
             }
-        })
-    })
+        }
+    });
+}
+
+/// Weights of the Hessian pass.
+struct Weights<'a> {
+    duration: f64,
+    w_f: &'a [f64],
+    w_l: f64,
+    w_p: &'a [f64],
 }
 
 /// As [`crate::model::PointFunctions::hessian_active`] (without the finiteness check):
@@ -989,57 +1019,24 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
     let slot = crate::model::seed_slots(active, nz);
     let mut g = [0.0; MAX_POINT_INPUTS];
     let mut h = [0.0; MAX_POINT_INPUTS * MAX_POINT_INPUTS];
+    let wts = Weights {
+        duration,
+        w_f,
+        w_l,
+        w_p,
+    };
     rec.nodes(|nodes, base| {
-        WORK.with(|wk| {
-            let wk = &mut *wk.borrow_mut();
-            let n = nodes.len();
-            forward(nodes, base, k, &mut wk.tan);
-            let tan = &wk.tan[..n * k];
-            wk.adj.clear();
-            wk.adj.resize(n, 0.0);
-            wk.sadj.clear();
-            wk.sadj.resize(n * k, 0.0);
-            wk.live.clear();
-            wk.live.resize(n, false);
-            // Adjoint seeds `wa` (the weights of Φ) and ∇φ_T = Σ w_f ṫ(f) + w_l ṫ(L) from the
-            // tangents (`wg`); zero weights are skipped, as in `model::weighted_outputs`.
-            let mut g_acc = [0.0; MAX_POINT_INPUTS];
-            let mut seed = |o: &Ad, wa: f64, wg: f64| {
-                if o.i == NONE {
-                    return;
-                }
-                let j = loc(o.i, base);
-                if wa != 0.0 {
-                    wk.adj[j] += wa;
-                    wk.live[j] = true;
-                }
-                if wg != 0.0 {
-                    axpy(&mut g_acc[..k], wg, &tan[j * k..(j + 1) * k]);
-                }
-            };
-            for (oi, &w) in o[..d.nx].iter().zip(w_f) {
-                if w != 0.0 {
-                    seed(oi, duration * w, w);
-                }
-            }
-            if d.nl == 1 && w_l != 0.0 {
-                seed(&o[d.nx + d.np], duration * w_l, w_l);
-            }
-            for (oi, &w) in o[d.nx..d.nx + d.np].iter().zip(w_p) {
-                seed(oi, w, 0.0);
-            }
-            g = g_acc;
-            reverse2(
-                nodes,
-                base,
-                k,
-                tan,
-                &mut wk.adj,
-                &mut wk.sadj[..n * k],
-                &mut wk.live,
-            );
-            h[..k * k].copy_from_slice(&wk.sadj[..k * k]);
-        })
+        by_width!(
+            k,
+            hessian_sweep,
+            nodes,
+            base,
+            d,
+            &o[..nout],
+            &wts,
+            &mut g,
+            &mut h[..k * k]
+        )
     })?;
     for (v, &s) in grad_phi_t.iter_mut().zip(&slot).take(nz) {
         *v = if s == usize::MAX { 0.0 } else { g[s] };
@@ -1057,6 +1054,65 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
     Ok(())
 }
 
+/// The sweeps of [`hessian_active`] at width `W ≥ k` (`h`: `k × k`, row-major).
+fn hessian_sweep<const W: usize>(
+    nodes: &[Node],
+    base: u32,
+    d: Dims,
+    o: &[Ad],
+    wts: &Weights<'_>,
+    g: &mut [f64; MAX_POINT_INPUTS],
+    h: &mut [f64],
+) {
+    let k = h.len().isqrt();
+    WORK.with(|wk| {
+        let wk = &mut *wk.borrow_mut();
+        let n = nodes.len();
+        let tan = rows::<W>(&mut wk.tan, n);
+        forward(nodes, base, tan);
+        let sadj = rows::<W>(&mut wk.sadj, n);
+        sadj.fill([0.0; W]);
+        wk.adj.clear();
+        wk.adj.resize(n, 0.0);
+        wk.live.clear();
+        wk.live.resize(n, false);
+        // Adjoint seeds `wa` (the weights of Φ) and ∇φ_T = Σ w_f ṫ(f) + w_l ṫ(L) from the
+        // tangents (`wg`); zero weights are skipped, as in `model::weighted_outputs`.
+        let mut gw = [0.0; W];
+        let mut seed = |o: &Ad, wa: f64, wg: f64| {
+            if o.i == NONE {
+                return;
+            }
+            let j = loc(o.i, base);
+            if wa != 0.0 {
+                wk.adj[j] += wa;
+                wk.live[j] = true;
+            }
+            if wg != 0.0 {
+                for (s, t) in gw.iter_mut().zip(&tan[j]) {
+                    *s += wg * t;
+                }
+            }
+        };
+        for (oi, &w) in o[..d.nx].iter().zip(wts.w_f) {
+            if w != 0.0 {
+                seed(oi, wts.duration * w, w);
+            }
+        }
+        if d.nl == 1 && wts.w_l != 0.0 {
+            seed(&o[d.nx + d.np], wts.duration * wts.w_l, wts.w_l);
+        }
+        for (oi, &w) in o[d.nx..d.nx + d.np].iter().zip(wts.w_p) {
+            seed(oi, w, 0.0);
+        }
+        reverse2(nodes, base, tan, &mut wk.adj, sadj, &mut wk.live);
+        g[..k].copy_from_slice(&gw[..k]);
+        for (r, row) in h.chunks_exact_mut(k.max(1)).enumerate().take(k) {
+            row.copy_from_slice(&sadj[r][..k]);
+        }
+    });
+}
+
 /// Structural sparsity of one point: which inputs each output depends on, and which
 /// second derivatives of the outputs (of any weighted sum of them) can be non-zero — for
 /// the branches the model takes at that point.
@@ -1067,6 +1123,8 @@ pub struct PointStructure {
     /// Per input `i` (row of the `nz × nz` Hessian): the inputs `j` with `∂²/∂z_i∂z_j`
     /// possibly non-zero (symmetric).
     pub hessian: Vec<InputMask>,
+    /// Number of nodes the recording left on the tape (inputs included).
+    pub tape_nodes: usize,
 }
 
 impl PointStructure {
@@ -1154,19 +1212,10 @@ pub(crate) fn structure<M: PhaseModel + ?Sized>(
             PointStructure {
                 jacobian,
                 hessian: rows[..nz].iter().map(|&r| InputMask(r)).collect(),
+                tape_nodes: n,
             }
         })
     })
-}
-
-/// Number of nodes a recording of the model at `z` leaves on the tape (all inputs
-/// variables); for benchmarks and tests.
-pub fn tape_length<M: PhaseModel + ?Sized>(m: &M, z: &[f64]) -> Result<usize, ModelError> {
-    let d = m.dims();
-    let mut o = output_buffer(d)?;
-    let rec = Recording::begin();
-    record(m, &rec, InputMask::all(d.nz()), z, &mut o[..d.nout()])?;
-    rec.nodes(|nodes, _| nodes.len())
 }
 
 #[cfg(test)]
@@ -1228,12 +1277,12 @@ mod tests {
         let ys = f(&xs);
         rec.nodes(|nodes, base| {
             let n = nodes.len();
-            let mut tan = Vec::new();
-            forward(nodes, base, 3, &mut tan);
+            let mut tan = vec![[0.0; 3]; n];
+            forward(nodes, base, &mut tan);
             ys.iter()
                 .map(|y| {
                     let mut adj = vec![0.0; n];
-                    let mut sadj = vec![0.0; n * 3];
+                    let mut sadj = vec![[0.0; 3]; n];
                     let mut live = vec![false; n];
                     let mut g = [0.0; 3];
                     let mut h = [[0.0; 3]; 3];
@@ -1241,24 +1290,16 @@ mod tests {
                         let j = loc(y.i, base);
                         adj[j] = 1.0;
                         live[j] = true;
-                        reverse2(
-                            nodes,
-                            base,
-                            3,
-                            &tan[..n * 3],
-                            &mut adj,
-                            &mut sadj,
-                            &mut live,
-                        );
+                        reverse2(nodes, base, &tan, &mut adj, &mut sadj, &mut live);
                         for i in 0..3 {
                             g[i] = adj[i];
                             for c in 0..3 {
-                                h[i][c] = sadj[i * 3 + c];
+                                h[i][c] = sadj[i][c];
                             }
                         }
                         // The forward tangent of the output is the same gradient.
                         for i in 0..3 {
-                            let gf = tan[j * 3 + i];
+                            let gf = tan[j][i];
                             assert!((gf - g[i]).abs() <= REL_TOL * g[i].abs().max(1.0));
                         }
                     }
@@ -1312,23 +1353,18 @@ mod tests {
         let (g, h) = rec
             .nodes(|nodes, base| {
                 let n = nodes.len();
-                let mut tan = Vec::new();
-                forward(nodes, base, 2, &mut tan);
+                let mut tan = vec![[0.0; 2]; n];
+                forward(nodes, base, &mut tan);
                 let (mut adj, mut sadj, mut live) =
-                    (vec![0.0; n], vec![0.0; 2 * n], vec![false; n]);
+                    (vec![0.0; n], vec![[0.0; 2]; n], vec![false; n]);
                 let j = loc(y.i, base);
                 adj[j] = 1.0;
                 live[j] = true;
-                reverse2(
-                    nodes,
-                    base,
-                    2,
-                    &tan[..2 * n],
-                    &mut adj,
-                    &mut sadj,
-                    &mut live,
-                );
-                ([adj[0], adj[1]], [sadj[0], sadj[1], sadj[2], sadj[3]])
+                reverse2(nodes, base, &tan, &mut adj, &mut sadj, &mut live);
+                (
+                    [adj[0], adj[1]],
+                    [sadj[0][0], sadj[0][1], sadj[1][0], sadj[1][1]],
+                )
             })
             .unwrap();
         assert_eq!(g, [1.0 + 2.0, -3.0]);
@@ -1405,7 +1441,7 @@ mod tests {
         assert_eq!(tape_len(), before);
         assert_eq!(first, jac);
         // Nodes: 5 inputs, x0·x1, sin, + u, x0/t, u·u.
-        assert_eq!(tape_length(&Toy, &z).unwrap(), 10);
+        assert_eq!(Toy.structure(&z).unwrap().tape_nodes, 10);
         assert_eq!(tape_len(), before);
     }
 
