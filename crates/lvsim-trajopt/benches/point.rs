@@ -83,44 +83,12 @@ fn bench(c: &mut Criterion) {
     // The packed type and the tape over all inputs (no inert-input reduction), to separate
     // the two gains.
     let all = InputMask::all(d.nz());
-    grp.bench_function("hessian_packed_all_inputs", |b| {
-        b.iter(|| {
-            m.hessian_active(
-                all,
-                black_box(&z),
-                2000.0,
-                &w_f,
-                0.0,
-                &w_p,
-                &mut phi,
-                &mut gp,
-                &mut h,
-            )
-            .unwrap()
-        })
-    });
     grp.bench_function("jacobian_tape", |b| {
         b.iter(|| m.jacobian_tape(black_box(&z), &mut out, &mut jac).unwrap())
     });
-    grp.bench_function("hessian_active_tape", |b| {
-        b.iter(|| {
-            m.hessian_active_tape(
-                active,
-                black_box(&z),
-                2000.0,
-                &w_f,
-                0.0,
-                &w_p,
-                &mut phi,
-                &mut gp,
-                &mut h,
-            )
-            .unwrap()
-        })
-    });
     grp.bench_function("hessian_tape_all_inputs", |b| {
         b.iter(|| {
-            m.hessian_active_tape(
+            m.hessian_active(
                 all,
                 black_box(&z),
                 2000.0,

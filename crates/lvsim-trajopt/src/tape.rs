@@ -1,6 +1,8 @@
 //! A recording scalar (operation tape) for exact first and second derivatives of the point
-//! functions: [`crate::model::PointFunctions::hessian_active_tape`], the tape Jacobian
-//! [`crate::model::PointFunctions::jacobian_tape`] and the structural sparsity
+//! functions: [`crate::model::PointFunctions::hessian_active`] (the transcription's
+//! Hessian), the tape Jacobian [`crate::model::PointFunctions::jacobian_tape`] (the same
+//! result as the dual-number Jacobian, slightly slower, kept for checks) and the structural
+//! sparsity
 //! [`crate::model::PointFunctions::structure`].
 //!
 //! **Method.** The phase model is evaluated once on [`Ad`], a `Copy` scalar of a value and a
@@ -34,13 +36,15 @@
 //!   `φ_ab ≢ 0`, `dep(b)×dep(b)` if `φ_bb ≢ 0` — gives the Hessian sparsity. Both are
 //!   structural for the branches the model takes at that point.
 //!
-//! **Why hand-written.** The model code is generic over `num-dual`'s `DualNum`; a tape type
-//! only has to implement that trait surface, and the sweeps are ~200 lines. The Rust AD
-//! crates on crates.io (checked for this module: `autodiff`, `num-dual` — forward only;
-//! `reverse`, `ad_trait`, `fastad`-like ports — first-order reverse; `burn`/`candle`
-//! autograd — tensor graphs with no second-order reverse over scalar generic code) offer no
-//! maintained forward-over-reverse Hessian over a user-defined generic scalar; the nightly
-//! `std::autodiff` (Enzyme) is not available on stable Rust.
+//! **Why hand-written.** The model code is generic over `num-dual`'s `DualNum` (the one
+//! `lvsim::math::Scalar` bound of every equation); a tape type only has to implement that
+//! trait surface, and the sweeps are ~200 lines. Of the crates checked: `num-dual` is forward
+//! mode only; `reverse` and `xad-rs` have their own scalar types and first-order reverse
+//! (xad-rs' exact Hessian is a second-order forward jet); `ad_trait` (0.3) does offer
+//! forward-over-reverse Hessians, through nested dual types of its own `AD` trait — using it
+//! would change the scalar bound of all model code, and neither it nor the others gives the
+//! structural sparsity below. The nightly `std::autodiff` (Enzyme) is not available on
+//! stable Rust.
 //!
 //! **Threads.** Each thread has its own tape (rayon evaluates points in parallel) and its own
 //! sweep buffers; both keep their allocation between evaluations. A recording truncates the
@@ -1482,7 +1486,7 @@ mod tests {
         let (w_f, w_p) = ([0.3, -0.7, 2.0], [1.1]);
         let (mut pa, mut ga, mut ha) = (0.0, [0.0; 5], [0.0; 25]);
         let (mut pr, mut gr, mut hr) = (0.0, [0.0; 5], [0.0; 25]);
-        Toy.hessian_active_tape(
+        Toy.hessian_active(
             InputMask::all(5),
             z,
             3.0,

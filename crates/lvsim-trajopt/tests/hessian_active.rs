@@ -7,8 +7,10 @@ use std::path::Path;
 
 use lvsim_trajopt::model::{Dims, InputMask};
 
-/// Agreement of the reduced and the full Dual2 pass: both evaluate the same model
-/// operations on the active inputs, so they differ at most by round-off.
+/// Agreement of the reduced pass (the tape's forward-over-reverse sweeps over the active
+/// inputs) with the full num-dual Dual2 pass, relative to the block's largest entry: two
+/// independent orders of the same floating-point operations, so round-off of the block's
+/// scale (entries that cancel to ~0 come out as ±1e-14 of it in one and 1e-19 in the other).
 const REL_TOL: f64 = 1e-12;
 
 fn shuttle() -> lvsim_trajopt::ocp_file::OcpCase {
@@ -70,13 +72,12 @@ fn compare_on_shuttle() {
         )
         .unwrap();
         // Point 0 has a heading of exactly 90° (v_n ≈ 0 inside atan2(v_e, v_n)): a near-singular
-        // point where the result depends on the order of the floating-point operations, so
-        // the packed type follows num-dual's order rule by rule.
+        // point where the result depends on the order of the floating-point operations.
         let scale = h_r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         assert!(scale > 0.0);
         for (k, (a, r)) in h_a.iter().zip(&h_r).enumerate() {
             assert!(
-                (a - r).abs() <= REL_TOL * r.abs().max(scale * 1e-6),
+                (a - r).abs() <= REL_TOL * r.abs().max(scale),
                 "point {i}: H[{}][{}] = {a} vs reference {r}",
                 k / nz,
                 k % nz

@@ -80,7 +80,7 @@ fn compare(name: &str) -> (usize, usize, usize, usize) {
             counts.1 += no * nz;
             let (mut p, mut gp, mut h) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
             let (mut p_r, mut gp_r, mut h_r) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
-            m.hessian_active_tape(
+            m.hessian_active(
                 InputMask::all(nz),
                 &z,
                 1800.0,
