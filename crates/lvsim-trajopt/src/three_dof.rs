@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use lvsim::kinematics::angles::FlightPathAngles;
 use lvsim::kinematics::attitude::EulerAngles;
-use lvsim::kinematics::position::{EcefState, EciState, geodetic_rates};
+use lvsim::kinematics::position::{EcefState, EciState, earth_rate_cross, geodetic_rates};
 use lvsim::kinematics::rates::omega_ni_ned;
 use lvsim::math::frames::{Ecef, Eci, Ned};
 use lvsim::math::{Scalar, Vec3};
@@ -335,17 +335,30 @@ pub fn model_state<S: Scalar>(model: &ThreeDof, form: StateForm, t: S, y: &[S]) 
             .to_v_ned();
             [r.x(), r.y(), r.z(), v.x(), v.y(), v.z(), y[6]]
         }
-        StateForm::Eci => {
-            let e = EciState {
-                r_ib_i: Vec3::<Eci, S>::new(y[0], y[1], y[2]),
-                v_ib_i: Vec3::<Eci, S>::new(y[3], y[4], y[5]),
-            }
-            .to_ecef_at(&model.env.rotation, t);
-            let (_, v) = e.to_geodetic(&model.env.ellipsoid);
-            let r = e.r_eb_e;
-            [r.x(), r.y(), r.z(), v.x(), v.y(), v.z(), y[6]]
-        }
+        StateForm::Eci => eci_model_state(model, t, y).0,
     }
+}
+
+/// [`StateForm::Eci`]'s map to the simulator's state, with the geodetic position and the
+/// ECEF velocity found on the way (kept by the rates, [`eci_rates`], so the conversion is
+/// not repeated).
+fn eci_model_state<S: Scalar>(
+    model: &ThreeDof,
+    t: S,
+    y: &[S],
+) -> ([S; 7], GeodeticPosition<S>, Vec3<Ecef, S>) {
+    let e = EciState {
+        r_ib_i: Vec3::<Eci, S>::new(y[0], y[1], y[2]),
+        v_ib_i: Vec3::<Eci, S>::new(y[3], y[4], y[5]),
+    }
+    .to_ecef_at(&model.env.rotation, t);
+    let (pos, v) = e.to_geodetic(&model.env.ellipsoid);
+    let r = e.r_eb_e;
+    (
+        [r.x(), r.y(), r.z(), v.x(), v.y(), v.z(), y[6]],
+        pos,
+        e.v_eb_e,
+    )
 }
 
 /// A state in `form` from the simulator's state at time `t` (f64; for guesses and outputs):
@@ -376,22 +389,28 @@ pub fn form_state(model: &ThreeDof, form: StateForm, t: f64, x: &[f64]) -> Vec<f
 }
 
 /// The ECI form's rates `[ṙ_I, v̇_I]` from the model's `[ṙ_E, v̇_N]` (`dx`) at the simulator's
-/// state `xm` and time `t`: the chain rule of [`StateForm::Eci`]'s map (see there).
-fn eci_rates<S: Scalar>(model: &ThreeDof, t: S, xm: &[S; 7], dx: &[S]) -> [S; 6] {
+/// state `xm` (geodetic position `pos`, ECEF velocity `v_e`, from [`eci_model_state`]) and time
+/// `t`: the chain rule of [`StateForm::Eci`]'s map (see there).
+fn eci_rates<S: Scalar>(
+    model: &ThreeDof,
+    t: S,
+    xm: &[S; 7],
+    pos: &GeodeticPosition<S>,
+    v_e: &Vec3<Ecef, S>,
+    dx: &[S],
+) -> [S; 6] {
     let env = &model.env;
     let w = S::c(env.rotation.rate_rad_s());
-    // ω × a for ω = [0, 0, ω] (the same components in I and E).
-    let wx = |a: Vec3<Ecef, S>| Vec3::<Ecef, S>::new(-w * a.y(), w * a.x(), S::c(0.0));
+    let wx = |a: Vec3<Ecef, S>| earth_rate_cross(w, &a);
     let r_e = Vec3::<Ecef, S>::new(xm[0], xm[1], xm[2]);
     let v_n = Vec3::<Ned, S>::new(xm[3], xm[4], xm[5]);
     let r_dot_e = Vec3::<Ecef, S>::new(dx[0], dx[1], dx[2]);
     let v_dot_n = Vec3::<Ned, S>::new(dx[3], dx[4], dx[5]);
-    let pos = GeodeticPosition::from_ecef(&r_e, &env.ellipsoid);
-    let rates = geodetic_rates(&env.ellipsoid, &pos, &v_n);
+    let rates = geodetic_rates(&env.ellipsoid, pos, &v_n);
     // Transport rate ω_NE^N: ω_NI^N without the Earth rate.
     let w_ne = omega_ni_ned(pos.lat, rates.lat_dot, rates.lon_dot, S::c(0.0));
     let t_en = pos.t_ne().transpose();
-    let v_e = t_en * v_n;
+    let v_e = *v_e;
     let v_dot_e = t_en * (v_dot_n + w_ne.cross(&v_n));
     let t_ie = env.rotation.t_ei(t).transpose();
     let r_dot_i: Vec3<Eci, S> = t_ie * (r_dot_e + wx(r_e));
@@ -694,7 +713,15 @@ impl PhaseModel for ThreeDofPhase {
         path: &mut [S],
         integrand: &mut [S],
     ) -> Result<(), ModelError> {
-        let xm = model_state(&self.model, self.form, t, x);
+        // The ECI form keeps the geodetic position and ECEF velocity of its conversion for
+        // its rates.
+        let (xm, eci) = match self.form {
+            StateForm::Eci => {
+                let (xm, pos, v_e) = eci_model_state(&self.model, t, x);
+                (xm, Some((pos, v_e)))
+            }
+            form => (model_state(&self.model, form, t, x), None),
+        };
         // The evaluation is needed only by path constraints and integrands.
         let needs_evaluation = !self.path.is_empty() || self.integrand.is_some();
         let (dx, ev) = if needs_evaluation {
@@ -730,7 +757,12 @@ impl PhaseModel for ThreeDofPhase {
                 f[6] = dx[6];
             }
             StateForm::Eci => {
-                f[..6].copy_from_slice(&eci_rates(&self.model, t, &xm, dx.as_slice()));
+                let Some((pos, v_e)) = &eci else {
+                    return Err(ModelError::Model(
+                        "ECI state form: conversion missing (internal)".into(),
+                    ));
+                };
+                f[..6].copy_from_slice(&eci_rates(&self.model, t, &xm, pos, v_e, dx.as_slice()));
                 f[6] = dx[6];
             }
         }

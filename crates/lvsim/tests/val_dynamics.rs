@@ -578,6 +578,10 @@ fn val_rcs_attitude_hold_tracks_commanded_attitude() {
 /// zero of a sinusoid, ≈ 1e-7 of the period), RK4's phase error at ω h = 2e-3 is ≈ 1e-13. The
 /// amplitude term (2θ₀)²/16 = 7.6e-5 is resolved: a wrong torque constant shows as O(1).
 const GG_PERIOD_REL_TOL: f64 = 2e-6;
+/// The libration's amplitude is θ₀ (released at rest relative to the local horizontal); the
+/// largest sample of 60-s samples of a 3,278-s oscillation is within θ₀(1 − cos(π·60/3278))
+/// ≈ 1.7e-3 θ₀ of it: bound 2e-3 θ₀ (measured 1.000000°).
+const GG_AMPLITUDE_REL_TOL: f64 = 2e-3;
 /// Without the torque the same body keeps its pitch to round-off of 11,000 RK4 steps.
 const GG_OFF_PITCH_TOL_DEG: f64 = 1e-6;
 
@@ -662,7 +666,10 @@ fn val_gravity_gradient_pitch_libration_period() {
          (T0 {t0:.4} s), relative {rel:.2e}; amplitude {amp:.6}°, roll/yaw excursion {off_axis:.1e}°"
     );
     assert!(rel.abs() < GG_PERIOD_REL_TOL, "{rel}");
-    assert!((amp - theta0_deg).abs() < 1e-3, "amplitude {amp}");
+    assert!(
+        (amp - theta0_deg).abs() < GG_AMPLITUDE_REL_TOL * theta0_deg,
+        "amplitude {amp}"
+    );
     // Off (the default): no torque, the pitch stays θ₀.
     let p_off = off.column("pitch_deg").unwrap();
     let drift = p_off

@@ -107,7 +107,10 @@ pub fn geocentric_rates<S: Scalar>(
 
 /// ω_ie × r for ω_ie = [0, 0, ω] (the same components in I and E).
 #[inline]
-fn earth_rate_cross<F: crate::math::Frame, S: Scalar>(omega_ie: S, r: &Vec3<F, S>) -> Vec3<F, S> {
+pub fn earth_rate_cross<F: crate::math::Frame, S: Scalar>(
+    omega_ie: S,
+    r: &Vec3<F, S>,
+) -> Vec3<F, S> {
     Vec3::new(-omega_ie * r.y(), omega_ie * r.x(), S::c(0.0))
 }
 
