@@ -692,7 +692,7 @@ pub enum StepError {
 }
 
 /// A phase's ODE system: a model, its control law and the held turbulence sample.
-struct Sys<'a, M> {
+struct Sys<'a, M, const N: usize> {
     model: &'a M,
     law: &'a ControlLaw,
     t_phase0: f64,
@@ -710,9 +710,17 @@ struct Sys<'a, M> {
     /// Whether the phase flies the RCS attitude hold, the only case in which `rcs_held` is
     /// ever set (so that the other phases do not copy it per evaluation).
     rcs_hold: bool,
+    /// The time of the next output row (NaN: none announced). A derivative evaluated at this
+    /// time makes the full evaluation (whose derivative is bitwise that of the integrator's
+    /// `rates`) and keeps it in `row_stash`: an integrator whose last evaluation of a step is
+    /// at the step's end (the Adams methods) then hands the row its evaluation, and the row
+    /// costs no second evaluation of the model.
+    row_t: f64,
+    /// The full evaluation made at `row_t`, with the time and state it was made at.
+    row_stash: Option<(f64, SVector<f64, N>, Evaluation)>,
 }
 
-impl<'a, M> Sys<'a, M> {
+impl<'a, M, const N: usize> Sys<'a, M, N> {
     fn new(
         model: &'a M,
         law: &'a ControlLaw,
@@ -744,11 +752,24 @@ impl<'a, M> Sys<'a, M> {
             alt_cache,
             rcs_held,
             rcs_hold: law.hold == AttitudeHold::Rcs,
+            row_t: f64::NAN,
+            row_stash: None,
         }
+    }
+
+    /// The evaluation kept for a row at `(t, x)` (see `row_t`), if one was made there.
+    fn take_row_evaluation(&mut self, t: f64, x: &SVector<f64, N>) -> Option<Evaluation> {
+        let (ts, xs, ev) = self.row_stash.take()?;
+        let same = ts.to_bits() == t.to_bits()
+            && xs
+                .iter()
+                .zip(x.iter())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        same.then_some(ev)
     }
 }
 
-impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M> {
+impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M, N> {
     type Error = StepError;
     fn derivative(&mut self, t: f64, x: &SVector<f64, N>) -> Result<SVector<f64, N>, StepError> {
         let scheduled;
@@ -776,6 +797,12 @@ impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M> {
                 &scheduled
             }
         };
+        if t.to_bits() == self.row_t.to_bits() {
+            let (dx, ev) = self.model.evaluate(t, x, c)?;
+            self.alt_cache.set(x.as_slice(), ev.alt);
+            self.row_stash = Some((t, *x, ev));
+            return Ok(dx);
+        }
         let (dx, alt) = self.model.rates(t, x, c)?;
         self.alt_cache.set(x.as_slice(), alt);
         Ok(dx)
@@ -1032,8 +1059,20 @@ fn signal_values<const N: usize, M: Model<N>>(
         c.rcs_duty = d;
     }
     let (_, ev) = m.evaluate(t, x, &c)?;
-    let (e, w) = m.euler_and_rates(x, &ev);
-    Ok([
+    Ok(signals_of_evaluation(m, t, phase, x, &ev))
+}
+
+/// The output signals of an evaluation `ev` of the model at `(t, x)` (see [`signal_values`]).
+#[inline]
+fn signals_of_evaluation<const N: usize, M: Model<N>>(
+    m: &M,
+    t: f64,
+    phase: usize,
+    x: &SVector<f64, N>,
+    ev: &Evaluation,
+) -> [f64; SIGNALS.len()] {
+    let (e, w) = m.euler_and_rates(x, ev);
+    [
         t,
         phase as f64,
         x[0],
@@ -1074,7 +1113,7 @@ fn signal_values<const N: usize, M: Model<N>>(
         ev.wind_n.y(),
         ev.wind_n.z(),
         ev.rcs_mass_flow,
-    ])
+    ]
 }
 
 /// What the component signals of a row need besides the state: the phase's body, the tank
@@ -1099,8 +1138,12 @@ fn write_row<const N: usize, M: Model<N>>(
     phase: usize,
     x: &SVector<f64, N>,
     ctx: &RowContext<'_>,
+    evaluated: Option<&Evaluation>,
 ) -> Result<Record, StepError> {
-    let v = signal_values(m, law, t, t_phase0, phase, x, ctx.gust_n, ctx.rcs_duty)?;
+    let v = match evaluated {
+        Some(ev) => signals_of_evaluation(m, t, phase, x, ev),
+        None => signal_values(m, law, t, t_phase0, phase, x, ctx.gust_n, ctx.rcs_duty)?,
+    };
     let mut r = cat.record();
     for (id, val) in sig.ids.iter().zip(v) {
         r.set(*id, val);
@@ -1534,10 +1577,22 @@ where
                           t: f64,
                           t_phase0: f64,
                           pi: usize,
-                          x: &SVector<f64, N>|
+                          x: &SVector<f64, N>,
+                          evaluated: Option<&Evaluation>|
          -> Result<(), String> {
-            let r = write_row(model, &sig, &cat, &phase.controls, t, t_phase0, pi, x, ctx)
-                .map_err(|e| e.to_string())?;
+            let r = write_row(
+                model,
+                &sig,
+                &cat,
+                &phase.controls,
+                t,
+                t_phase0,
+                pi,
+                x,
+                ctx,
+                evaluated,
+            )
+            .map_err(|e| e.to_string())?;
             rows.push(r);
             progress(t);
             Ok(())
@@ -1552,7 +1607,7 @@ where
                 gust_n: gust.get(),
                 rcs_duty: rcs_held.get(),
             };
-            if let Err(reason) = record(&mut rows, &model, &ctx, t, t_phase0, pi, &x) {
+            if let Err(reason) = record(&mut rows, &model, &ctx, t, t_phase0, pi, &x, None) {
                 status = Status::Failed { t, reason };
                 break 'phases;
             }
@@ -1626,6 +1681,8 @@ where
             &alt_cache,
             &rcs_held,
         );
+        // The state an integration reached before its renormalization (for the row there).
+        let mut row_pre: Option<SVector<f64, N>> = None;
         // The RCS attitude hold: the attached stages' thrusters, in duty-cycle order.
         let rcs_hold = (phase.controls.hold == AttitudeHold::Rcs).then(|| Rcs {
             thrusters: body_ctx
@@ -1647,7 +1704,26 @@ where
                     gust_n: gust.get(),
                     rcs_duty: rcs_held.get(),
                 };
-                if let Err(reason) = record(&mut rows, &model, &ctx, t, t_phase0, pi, &x) {
+                // The integrator's own evaluation at this time and state, when it made one
+                // (`Sys::row_t`): the row is then the state before the quaternion's
+                // renormalization below, which changes it by round-off only.
+                let (x_row, evaluated) = match row_pre
+                    .take()
+                    .and_then(|xp| sys.take_row_evaluation(t, &xp).map(|ev| (xp, ev)))
+                {
+                    Some((xp, ev)) => (xp, Some(ev)),
+                    None => (x, None),
+                };
+                if let Err(reason) = record(
+                    &mut rows,
+                    &model,
+                    &ctx,
+                    t,
+                    t_phase0,
+                    pi,
+                    &x_row,
+                    evaluated.as_ref(),
+                ) {
                     status = Status::Failed { t, reason };
                     break 'phases;
                 }
@@ -1667,15 +1743,22 @@ where
                     }
                     let o = match &mut integ {
                         AnyIntegrator::Rk4(i) => fly!(i),
-                        AnyIntegrator::Adams(i) => integrate_to_event_adams(
-                            i,
-                            &mut sys,
-                            &mut detector,
-                            &mut g,
-                            t,
-                            &x,
-                            t_sample,
-                        ),
+                        AnyIntegrator::Adams(i) => {
+                            // The last evaluation of the step that reaches the sample is at
+                            // its end: keep it for the row.
+                            sys.row_t = t_sample;
+                            let o = integrate_to_event_adams(
+                                i,
+                                &mut sys,
+                                &mut detector,
+                                &mut g,
+                                t,
+                                &x,
+                                t_sample,
+                            );
+                            sys.row_t = f64::NAN;
+                            o
+                        }
                         AnyIntegrator::Dopri5(i) => fly!(&mut **i),
                         AnyIntegrator::Dop853(i) => fly!(&mut **i),
                     };
@@ -1709,6 +1792,7 @@ where
                 Ok(Outcome::Reached { t: t1, x: x1 }) => {
                     t = t1;
                     x = x1;
+                    row_pre = Some(x1);
                     M::normalize(&mut x);
                     // Not a discontinuity: a multistep method keeps its history, and the
                     // event functions are re-evaluated at the normalized state now (while the
@@ -1733,7 +1817,8 @@ where
                         gust_n: gust.get(),
                         rcs_duty: rcs_held.get(),
                     };
-                    if let Err(reason) = record(&mut rows, &model, &ctx, t, t_phase0, pi, &x) {
+                    if let Err(reason) = record(&mut rows, &model, &ctx, t, t_phase0, pi, &x, None)
+                    {
                         status = Status::Failed { t, reason };
                         break 'phases;
                     }
@@ -1959,5 +2044,58 @@ impl RunResult {
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let id = self.catalogue.id(name).ok()?;
         Some(self.rows.iter().map(|r| r.get(id)).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+
+    /// The evaluation a derivative call keeps for an announced row (`Sys::row_t`) is the full
+    /// evaluation at that time and state: the row built from it is bitwise the row of a fresh
+    /// evaluation, its derivative is bitwise the lean path's, and it is handed out once, only
+    /// for the same time and state.
+    #[test]
+    fn val_row_evaluation_kept_by_the_derivative_is_the_rows_own() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/jsbsim-ball.toml");
+        let m = crate::sim::case::load_case(&path).unwrap();
+        let model = SixDof {
+            env: m.env.clone(),
+            body: m.phases[0].body.clone(),
+        };
+        let law = &m.phases[0].controls;
+        let gust = std::cell::Cell::new(Vec3::<Ned>::new(0.0, 0.0, 0.0));
+        let alt_cache = AltitudeCache::default();
+        let rcs = std::cell::Cell::new(None);
+        let mut sys = Sys::new(&model, law, 0.0, &gust, &alt_cache, &rcs);
+        let mut x = m.initial.state_6dof();
+        x[3] += 3.0;
+        x[11] += 0.02;
+        let t = 0.5;
+        let lean = sys.derivative(t, &x).unwrap();
+        assert!(sys.row_stash.is_none(), "no row announced: nothing kept");
+        sys.row_t = t;
+        sys.derivative(0.25, &x).unwrap();
+        assert!(sys.row_stash.is_none(), "another time: nothing kept");
+        let full = sys.derivative(t, &x).unwrap();
+        assert_eq!(lean, full);
+        let mut x2 = x;
+        x2[0] += 1.0;
+        assert!(sys.take_row_evaluation(t, &x2).is_none(), "another state");
+        sys.derivative(t, &x).unwrap();
+        assert!(
+            sys.take_row_evaluation(0.5000001, &x).is_none(),
+            "another time"
+        );
+        sys.derivative(t, &x).unwrap();
+        let ev = sys.take_row_evaluation(t, &x).unwrap();
+        assert!(sys.take_row_evaluation(t, &x).is_none(), "handed out once");
+        let kept = signals_of_evaluation(&model, t, 0, &x, &ev);
+        let fresh = signal_values(&model, law, t, 0.0, 0, &x, gust.get(), None).unwrap();
+        for (k, (a, b)) in kept.iter().zip(&fresh).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "{}: {a} vs {b}", SIGNALS[k]);
+        }
     }
 }
