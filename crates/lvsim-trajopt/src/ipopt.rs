@@ -133,6 +133,14 @@ pub struct IpoptOptions {
     pub linear_solver: String,
     /// `mu_strategy` (default `"adaptive"`; IPOPT's own default is `"monotone"`).
     pub mu_strategy: String,
+    /// `mumps_pivot_order`, MUMPS's fill-reducing ordering (ICNTL(7)), applied when
+    /// `linear_solver` is `"mumps"`; `None` keeps IPOPT's default (7, MUMPS's automatic
+    /// choice). Default `Some(6)`, QAMD (approximate minimum degree with quasi-dense row
+    /// detection): on the collocation KKT systems of the benchmark problems MUMPS's automatic
+    /// choice fills in more. Measured (instructions of the whole solve, cachegrind, one
+    /// thread): Betts' shuttle HS N = 100 3.03 → 2.78 G, N = 400 21.7 → 10.6 G, Delta III HS
+    /// 20 2.72 → 2.68 G; same iterations and optimum.
+    pub mumps_pivot_order: Option<i32>,
     /// Exact Hessian or limited-memory approximation (`hessian_approximation`).
     pub hessian: Hessian,
     /// Require a warm start: [`solve`] then fails with
@@ -156,6 +164,7 @@ impl Default for IpoptOptions {
             print_level: 0,
             linear_solver: "mumps".to_owned(),
             mu_strategy: "adaptive".to_owned(),
+            mumps_pivot_order: Some(6),
             hessian: Hessian::Exact,
             warm_start: false,
             extra: Vec::new(),
@@ -770,6 +779,11 @@ fn apply_options<P: Nlp>(
     }
     set_option(raw, "linear_solver", &str_opt(&o.linear_solver))?;
     set_option(raw, "mu_strategy", &str_opt(&o.mu_strategy))?;
+    if let Some(order) = o.mumps_pivot_order
+        && o.linear_solver == "mumps"
+    {
+        set_option(raw, "mumps_pivot_order", &OptionValue::Int(order))?;
+    }
     let hessian = match o.hessian {
         Hessian::Exact => "exact",
         Hessian::LimitedMemory => "limited-memory",
