@@ -109,14 +109,28 @@ pub fn integrated_weights(nodes: &[f64; 4], s: f64) -> [f64; 4] {
     w
 }
 
+/// The state the last step of an [`Adams`] integrator returned.
+#[derive(Debug, Clone)]
+enum Last<const N: usize> {
+    /// None (a fresh or reset integrator, or a non-finite projection).
+    None,
+    /// The current grid point `(t_g, xg[gi])`.
+    Grid,
+    /// A sub-step's end inside the grid interval.
+    State(f64, SVector<f64, N>),
+}
+
 /// Fixed-step AB4 or ABM4 (PECE) with RK4 start-up (module docs).
 #[derive(Debug, Clone)]
 pub struct Adams<const N: usize> {
     h: f64,
     method: AdamsMethod,
-    /// Current grid point and its state.
+    /// Current grid point; its state is `xg[gi]` ([`Adams::x_g`]). Two slots, so that an
+    /// AB4 grid step writes its new state once and the state it stepped from stays (in
+    /// `xg[gi ^ 1]`) for [`Adams::last_grid_dense`].
     t_g: f64,
-    x_g: SVector<f64, N>,
+    xg: [SVector<f64, N>; 2],
+    gi: usize,
     /// `f_k, f_{k−1}, f_{k−2}, f_{k−3}` at the grid points (first `n_hist` valid), as a ring:
     /// `f_{k−j}` is `f[(head − j) mod 8]` ([`Adams::fk`]), so a new grid point overwrites one
     /// slot instead of shifting all four. Eight slots, not four: after a grid step the four
@@ -125,11 +139,11 @@ pub struct Adams<const N: usize> {
     f: [SVector<f64, N>; 8],
     head: usize,
     n_hist: usize,
-    /// Of the last AB4 grid step ([`Adams::step_lazy`]): its start time, the grid point and
-    /// state it stepped from, and its start in grid units.
-    prev_grid: (f64, f64, SVector<f64, N>, f64),
+    /// Of the last AB4 grid step ([`Adams::step_lazy`]): its start time, the grid point it
+    /// stepped from (whose state is `xg[gi ^ 1]`), and its start in grid units.
+    prev_grid: (f64, f64, f64),
     /// The state the last step returned (continuation test).
-    last: Option<(f64, SVector<f64, N>)>,
+    last: Last<N>,
     stats: Stats,
 }
 
@@ -150,12 +164,13 @@ impl<const N: usize> Adams<N> {
             h,
             method,
             t_g: 0.0,
-            x_g: SVector::zeros(),
+            xg: [SVector::zeros(); 2],
+            gi: 0,
             f: [SVector::zeros(); 8],
             head: 0,
             n_hist: 0,
-            prev_grid: (0.0, 0.0, SVector::zeros(), 0.0),
-            last: None,
+            prev_grid: (0.0, 0.0, 0.0),
+            last: Last::None,
             stats: Stats::default(),
         })
     }
@@ -172,15 +187,24 @@ impl<const N: usize> Adams<N> {
         self.method
     }
 
+    /// The current grid point's state.
+    #[inline(always)]
+    fn x_g(&self) -> &SVector<f64, N> {
+        &self.xg[self.gi]
+    }
+
     fn continues(&self, t: f64, x: &SVector<f64, N>) -> bool {
+        let (tl, xl) = match &self.last {
+            Last::None => return false,
+            Last::Grid => (self.t_g, self.x_g()),
+            Last::State(tl, xl) => (*tl, xl),
+        };
         self.n_hist > 0
-            && self.last.is_some_and(|(tl, xl)| {
-                tl.to_bits() == t.to_bits()
-                    && xl
-                        .iter()
-                        .zip(x.iter())
-                        .all(|(a, b)| a.to_bits() == b.to_bits())
-            })
+            && tl.to_bits() == t.to_bits()
+            && xl
+                .iter()
+                .zip(x.iter())
+                .all(|(a, b)| a.to_bits() == b.to_bits())
     }
 
     /// `f_{k−j}`, `j` in 0..4.
@@ -204,7 +228,7 @@ impl<const N: usize> Adams<N> {
 
     fn poly(&self, s: f64) -> SVector<f64, N> {
         let w = integrated_weights(&AB_NODES, s);
-        self.x_g
+        self.x_g()
             + (self.fk(0) * w[0] + self.fk(1) * w[1] + self.fk(2) * w[2] + self.fk(3) * w[3])
                 * self.h
     }
@@ -238,7 +262,7 @@ impl<const N: usize> Adams<N> {
                 return Err(IntegrateError::InvalidRequest { t, t_end });
             }
             self.t_g = t;
-            self.x_g = *x;
+            self.xg[self.gi] = *x;
             let f0 = eval(sys, &mut self.stats, t, x, t, x)?;
             self.restart_history(f0);
         }
@@ -268,8 +292,8 @@ impl<const N: usize> Adams<N> {
                 self.restart_history(f1);
             }
             self.t_g = t1;
-            self.x_g = x1;
-            self.last = Some((t1, x1));
+            self.xg[self.gi] = x1;
+            self.last = Last::Grid;
             return Ok(AdamsStep::Full(Step {
                 t0: t,
                 h: hh,
@@ -288,7 +312,7 @@ impl<const N: usize> Adams<N> {
                 return Err(non_finite(t, x, t_end, NonFiniteKind::State, c));
             }
             self.stats.accepted += 1;
-            self.last = Some((t_end, x1));
+            self.last = Last::State(t_end, x1);
             return Ok(AdamsStep::Full(Step {
                 t0: t,
                 h: t_end - t,
@@ -300,7 +324,7 @@ impl<const N: usize> Adams<N> {
                     t1: t_end,
                     t_g: self.t_g,
                     h,
-                    x_g: self.x_g,
+                    x_g: *self.x_g(),
                     f: [*self.fk(0), *self.fk(3), *self.fk(2), *self.fk(1)],
                     head: 0,
                     nodes: AB_NODES,
@@ -322,7 +346,7 @@ impl<const N: usize> Adams<N> {
             &ring[(hd + 6) & 7],
             &ring[(hd + 5) & 7],
         );
-        let xp = self.x_g + (f0 * AB4[0] + f1 * AB4[1] + f2 * AB4[2] + f3 * AB4[3]) * h;
+        let xp = self.x_g() + (f0 * AB4[0] + f1 * AB4[1] + f2 * AB4[2] + f3 * AB4[3]) * h;
         if let Some(c) = first_non_finite(&xp) {
             return Err(non_finite(t, x, t1, NonFiniteKind::State, c));
         }
@@ -331,16 +355,18 @@ impl<const N: usize> Adams<N> {
             AdamsMethod::Ab4 => {
                 let f_new = eval(sys, st, t, x, t1, &xp)?;
                 st.accepted += 1;
-                self.prev_grid = (t, self.t_g, self.x_g, s_a);
+                self.prev_grid = (t, self.t_g, s_a);
                 self.push(f_new);
                 self.t_g = t1;
-                self.x_g = xp;
-                self.last = Some((t1, xp));
+                self.gi ^= 1;
+                self.xg[self.gi] = xp;
+                self.last = Last::Grid;
                 return Ok(AdamsStep::Grid { t1, x1: xp });
             }
             AdamsMethod::Abm4 => {
                 let fp = eval(sys, st, t, x, t1, &xp)?;
-                let xc = self.x_g + (fp * AM4[0] + f0 * AM4[1] + f1 * AM4[2] + f2 * AM4[3]) * h;
+                let xc =
+                    self.xg[self.gi] + (fp * AM4[0] + f0 * AM4[1] + f1 * AM4[2] + f2 * AM4[3]) * h;
                 if let Some(c) = first_non_finite(&xc) {
                     return Err(non_finite(t, x, t1, NonFiniteKind::State, c));
                 }
@@ -349,7 +375,8 @@ impl<const N: usize> Adams<N> {
                 // Continuity with a sub-step that ended inside this interval (module docs).
                 let gap = if s_a > 0.0 {
                     let w = integrated_weights(&AM_NODES, s_a);
-                    let c_a = self.x_g + (fp * w[0] + f0 * w[1] + f1 * w[2] + f2 * w[3]) * h;
+                    let c_a =
+                        self.xg[self.gi] + (fp * w[0] + f0 * w[1] + f1 * w[2] + f2 * w[3]) * h;
                     x - c_a
                 } else {
                     SVector::zeros()
@@ -364,7 +391,7 @@ impl<const N: usize> Adams<N> {
             t1,
             t_g: self.t_g,
             h,
-            x_g: self.x_g,
+            x_g: *self.x_g(),
             f: fs,
             head: 0,
             nodes: AM_NODES,
@@ -373,8 +400,8 @@ impl<const N: usize> Adams<N> {
         });
         self.push(f_new);
         self.t_g = t1;
-        self.x_g = x1;
-        self.last = Some((t1, x1));
+        self.xg[self.gi] = x1;
+        self.last = Last::Grid;
         Ok(AdamsStep::Full(Step {
             t0: t,
             h: t1 - t,
@@ -390,7 +417,8 @@ impl<const N: usize> Adams<N> {
     /// four derivatives of that step, the same as [`Integrator::step`] would have returned.
     #[must_use]
     pub fn last_grid_dense(&self) -> AdamsDense<N> {
-        let (t0, t_g, x_g, s_a) = self.prev_grid;
+        let (t0, t_g, s_a) = self.prev_grid;
+        let x_g = self.xg[self.gi ^ 1];
         // f_k of that step is one slot behind the head; node j of a head-0 ring of four is
         // slot (4 − j) mod 4.
         let hd = (self.head + 7) & 7;
@@ -438,7 +466,7 @@ impl<const N: usize> Integrator<N> for Adams<N> {
 
     fn reset(&mut self) {
         self.n_hist = 0;
-        self.last = None;
+        self.last = Last::None;
         self.stats = Stats::default();
     }
 
@@ -447,18 +475,23 @@ impl<const N: usize> Integrator<N> for Adams<N> {
     }
 
     fn projected(&mut self, t: f64, x: &SVector<f64, N>) {
-        if let Some((tl, _)) = self.last
-            && tl.to_bits() == t.to_bits()
-        {
+        let tl = match &self.last {
+            Last::None => return,
+            Last::Grid => self.t_g,
+            Last::State(tl, _) => *tl,
+        };
+        if tl.to_bits() == t.to_bits() {
             // A continuing state is not re-checked (`step_lazy`): a non-finite projection
             // ends the continuation, so the next step rejects it.
             if first_non_finite(x).is_some() {
-                self.last = None;
+                self.last = Last::None;
                 return;
             }
-            self.last = Some((t, *x));
             if self.t_g.to_bits() == t.to_bits() {
-                self.x_g = *x;
+                self.xg[self.gi] = *x;
+                self.last = Last::Grid;
+            } else {
+                self.last = Last::State(t, *x);
             }
         }
     }
