@@ -36,6 +36,18 @@ IPOPT_OPTS = {
     "record_time": True,
 }
 
+# CASADI_IPOPT_EXTRA="name=value name=value": further IPOPT options (integers and floats are
+# converted), e.g. "mumps_pivot_order=6" to give CasADi the MUMPS ordering lvsim uses.
+for _item in os.environ.get("CASADI_IPOPT_EXTRA", "").split():
+    _k, _v = _item.split("=", 1)
+    for _conv in (int, float):
+        try:
+            _v = _conv(_v)
+            break
+        except ValueError:
+            pass
+    IPOPT_OPTS["ipopt." + _k] = _v
+
 
 def hs_defects(f, x, u, xm, um, dt):
     """Separated Hermite-Simpson defects for one phase.

@@ -80,6 +80,12 @@ pub fn t_b_kbar<S: Scalar>(alpha: S, beta: S) -> Rotation<BankedFlightPath, Body
 fn ty_tz_neg<S: Scalar>(alpha: S, beta: S) -> nalgebra::Matrix3<S> {
     let (sa, ca) = alpha.sin_cos();
     let (sb, cb) = beta.sin_cos();
+    ty_tz_neg_trig(sa, ca, sb, cb)
+}
+
+/// [`ty_tz_neg`] from the sines and cosines of α and β.
+#[inline]
+fn ty_tz_neg_trig<S: Scalar>(sa: S, ca: S, sb: S, cb: S) -> nalgebra::Matrix3<S> {
     nalgebra::Matrix3::new(
         ca * cb,
         -ca * sb,
@@ -156,6 +162,34 @@ pub fn t_bw<S: Scalar>(alpha: S, beta: S) -> Rotation<Wind, Body, S> {
     Rotation::from_matrix_unchecked(ty_tz_neg(alpha, beta))
 }
 
+/// T_BW (eq. 11) straight from the air-relative velocity in B, `v = [u, v, w]`, without the
+/// angles: with `V = |v|` and `V_xz = √(u² + w²)`, `cos α = u/V_xz`, `sin α = w/V_xz`,
+/// `cos β = V_xz/V`, `sin β = v/V` — the sines and cosines of the α = atan2(w, u) and
+/// β = asin(v/V) of [`crate::kinematics::angles::AeroAngles::from_v_air_body`], to round-off,
+/// for one square root and four divisions instead of two `sin_cos`. At `V_xz = 0` (β = ±90°)
+/// α is atan2(0, 0) = 0 as there. `None` for `V = 0` (the angles are undefined).
+#[inline]
+pub fn t_bw_from_v_air_body<S: Scalar>(
+    v_air_b: &crate::math::Vec3<Body, S>,
+) -> Option<Rotation<Wind, Body, S>> {
+    let (u, v, w) = (v_air_b.x(), v_air_b.y(), v_air_b.z());
+    let v_xz = (u * u + w * w).sqrt();
+    let speed = v_air_b.norm();
+    if speed.value() <= 0.0 {
+        return None;
+    }
+    let (sa, ca) = if v_xz.value() > 0.0 {
+        (w / v_xz, u / v_xz)
+    } else {
+        (S::c(0.0), S::c(1.0))
+    };
+    let sb = (v / speed).clamped(-1.0, 1.0);
+    let cb = v_xz / speed;
+    Some(Rotation::from_matrix_unchecked(ty_tz_neg_trig(
+        sa, ca, sb, cb,
+    )))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,6 +197,31 @@ mod tests {
 
     /// Round-off bound for products of a few 3×3 f64 matrices.
     const ROUNDOFF: f64 = 1e-14;
+
+    /// T_BW from the velocity components equals T_BW of the angles of
+    /// `AeroAngles::from_v_air_body` (and maps x_W onto the velocity direction), including
+    /// tail-first flight and β = ±90°; none at rest.
+    #[test]
+    fn t_bw_from_v_air_body_equals_t_bw_of_the_angles() {
+        use crate::kinematics::angles::AeroAngles;
+        for v in [
+            [250.0, 12.0, 30.0],
+            [-80.0, -40.0, 15.0],
+            [3.0, -900.0, -2.0],
+            [0.0, 5.0, 0.0],
+            [0.0, -5.0, 0.0],
+            [1e-3, 0.0, -7.0],
+        ] {
+            let v_b = Vec3::<Body>::new(v[0], v[1], v[2]);
+            let a = AeroAngles::from_v_air_body(&v_b);
+            let fast = t_bw_from_v_air_body(&v_b).unwrap();
+            let e = (fast.matrix() - t_bw(a.alpha, a.beta).matrix()).abs().max();
+            assert!(e < ROUNDOFF, "{v:?}: {e:e}");
+            let x_w = fast * Vec3::<Wind>::new(a.airspeed, 0.0, 0.0);
+            assert!((x_w - v_b).norm() < ROUNDOFF * a.airspeed, "{v:?}");
+        }
+        assert!(t_bw_from_v_air_body(&Vec3::<Body>::new(0.0, 0.0, 0.0)).is_none());
+    }
 
     #[test]
     fn t_bn_and_t_bw_equal_the_products_of_their_factors() {

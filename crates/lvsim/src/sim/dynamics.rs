@@ -545,8 +545,9 @@ fn forces<S: Scalar, const OUT: bool>(
         .and_then(|k| body.stages.get(k))
         .is_some_and(|st| st.aero.is_some());
     let nan = S::c(f64::NAN);
+    let v_air_b = t_bn * v_air_n;
     let aero_angles = if OUT || has_aero {
-        AeroAngles::from_v_air_body(&(t_bn * v_air_n))
+        AeroAngles::from_v_air_body(&v_air_b)
     } else {
         AeroAngles {
             airspeed: nan,
@@ -557,14 +558,16 @@ fn forces<S: Scalar, const OUT: bool>(
     let at = &s.atmosphere;
     let mach = aero_angles.airspeed / at.speed_of_sound;
     let qbar = at.density * aero_angles.airspeed * aero_angles.airspeed * 0.5;
-    let (alpha, beta) = match attitude {
+    // The angles of the aerodynamics, and whether they are those of `v_air_b` (then T_BW is
+    // built from the velocity components, not from the angles' sines and cosines).
+    let (alpha, beta, from_v_air) = match attitude {
         // The commanded angles define the attitude; use them exactly (identical up to
         // round-off to those recomputed from v_air).
         Attitude::Imposed if controls.euler.is_none() && controls.thrust_axis_i.is_none() => {
-            (controls.alpha, controls.beta)
+            (controls.alpha, controls.beta, false)
         }
-        Attitude::Imposed => (aero_angles.alpha, aero_angles.beta),
-        Attitude::State(_) => (aero_angles.alpha, aero_angles.beta),
+        Attitude::Imposed => (aero_angles.alpha, aero_angles.beta, true),
+        Attitude::State(_) => (aero_angles.alpha, aero_angles.beta, true),
     };
     let mut aero_force_b = Vec3::zeros();
     let mut aero_moment_b = Vec3::zeros();
@@ -591,7 +594,12 @@ fn forces<S: Scalar, const OUT: bool>(
             omega_b: *omega_be_b,
             deflection,
         };
-        let out = model.evaluate(&input, &props.cg_b)?;
+        let t_bw_given = if from_v_air {
+            crate::kinematics::transforms::t_bw_from_v_air_body(&v_air_b)
+        } else {
+            None
+        };
+        let out = model.evaluate_in(&input, t_bw_given, &props.cg_b)?;
         aero_force_b = out.force_b;
         aero_moment_b = out.moment_cg_b;
         coefficients = out.coefficients;

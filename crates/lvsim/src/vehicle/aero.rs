@@ -48,7 +48,8 @@
 //! dual numbers in optimization. Evaluation allocates nothing (inputs are fixed-size arrays).
 
 use crate::kinematics::transforms::{t_bs, t_bw};
-use crate::math::frames::Body;
+use crate::math::Rotation;
+use crate::math::frames::{Body, Wind};
 use crate::math::table::TableError;
 use crate::math::table_io::AnyTable;
 use crate::math::{Scalar, Vec3};
@@ -594,16 +595,30 @@ impl AeroDatabase {
         i: &AeroInput<S>,
         cg_b: &Vec3<Body, S>,
     ) -> Result<AeroOutput<S>, AeroError> {
+        self.evaluate_in(i, None, cg_b)
+    }
+
+    /// As [`AeroDatabase::evaluate`], with T_BW given (`Some`: the wind frame of `i.alpha`,
+    /// `i.beta`, e.g. from [`crate::kinematics::transforms::t_bw_from_v_air_body`]) instead of
+    /// built from the angles.
+    #[inline]
+    pub fn evaluate_in<S: Scalar>(
+        &self,
+        i: &AeroInput<S>,
+        t_bw_given: Option<Rotation<Wind, Body, S>>,
+        cg_b: &Vec3<Body, S>,
+    ) -> Result<AeroOutput<S>, AeroError> {
         let c = self.coefficients(i)?;
-        Ok(wrench_from_coefficients(
+        let (alpha, beta) = (i.alpha, i.beta);
+        Ok(wrench_in_wind_frame(
             self.force_axes,
             self.reference_area_m2,
             self.reference_length_m,
             &self.moment_reference_b,
             c,
             i.qbar,
-            i.alpha,
-            i.beta,
+            alpha,
+            || t_bw_given.unwrap_or_else(|| t_bw(alpha, beta)),
             cg_b,
         ))
     }
@@ -701,10 +716,38 @@ pub fn wrench_from_coefficients<S: Scalar>(
     beta: S,
     cg_b: &Vec3<Body, S>,
 ) -> AeroOutput<S> {
+    wrench_in_wind_frame(
+        force_axes,
+        reference_area_m2,
+        reference_length_m,
+        moment_reference_b,
+        coefficients,
+        qbar,
+        alpha,
+        || t_bw(alpha, beta),
+        cg_b,
+    )
+}
+
+/// [`wrench_from_coefficients`] with T_BW from `t_bw_of` (called only for wind-axes
+/// coefficients).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn wrench_in_wind_frame<S: Scalar, F: FnOnce() -> Rotation<Wind, Body, S>>(
+    force_axes: ForceAxes,
+    reference_area_m2: f64,
+    reference_length_m: [f64; 3],
+    moment_reference_b: &Vec3<Body>,
+    coefficients: [S; 6],
+    qbar: S,
+    alpha: S,
+    t_bw_of: F,
+    cg_b: &Vec3<Body, S>,
+) -> AeroOutput<S> {
     let c = coefficients;
     let qs = qbar * reference_area_m2;
     let force_b = match force_axes {
-        ForceAxes::Wind => t_bw(alpha, beta) * Vec3::new(-c[0] * qs, c[1] * qs, -c[2] * qs),
+        ForceAxes::Wind => t_bw_of() * Vec3::new(-c[0] * qs, c[1] * qs, -c[2] * qs),
         ForceAxes::Stability => t_bs(alpha) * Vec3::new(-c[0] * qs, c[1] * qs, -c[2] * qs),
         ForceAxes::Body => Vec3::new(c[0] * qs, c[1] * qs, c[2] * qs),
     };
@@ -736,8 +779,20 @@ impl AeroModel {
         i: &AeroInput<S>,
         cg_b: &Vec3<Body, S>,
     ) -> Result<AeroOutput<S>, AeroModelError> {
+        self.evaluate_in(i, None, cg_b)
+    }
+
+    /// As [`AeroModel::evaluate`], with T_BW given for a build-up
+    /// ([`AeroDatabase::evaluate_in`]; a DAVE-ML model builds its own).
+    #[inline]
+    pub fn evaluate_in<S: Scalar>(
+        &self,
+        i: &AeroInput<S>,
+        t_bw_given: Option<Rotation<Wind, Body, S>>,
+        cg_b: &Vec3<Body, S>,
+    ) -> Result<AeroOutput<S>, AeroModelError> {
         match self {
-            AeroModel::BuildUp(db) => Ok(db.evaluate(i, cg_b)?),
+            AeroModel::BuildUp(db) => Ok(db.evaluate_in(i, t_bw_given, cg_b)?),
             AeroModel::DaveMl(d) => Ok(d.evaluate(i, cg_b)?),
         }
     }
