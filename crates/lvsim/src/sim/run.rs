@@ -6,6 +6,14 @@
 //! either starts the next one or stops the run. Outcomes are statuses ([`Status`]), not errors;
 //! a run that fails part-way (model error, NaN, step underflow) keeps everything computed up to
 //! the failure, which the caller writes out.
+//!
+//! **Output rows.** Rows are sampled at multiples of the output step (the integration stops at
+//! each), plus one at every phase start and event. A row is one full evaluation of the model
+//! at its time and state. With the Adams methods the step that reaches a sample ends with a
+//! derivative evaluation there; that evaluation is made in full and handed to the row
+//! (`Sys::row_t`), so the row costs no second evaluation — the row then shows the state the
+//! integrator reached, before the quaternion's renormalization at the sample (a change at
+//! round-off level: 1e-11 relative in the benchmark cases, see `val_row_evaluation…`).
 
 use nalgebra::SVector;
 
