@@ -1352,6 +1352,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             mu_strategy: "monotone".into(),
             ..IpoptOptions::default()
         },
+        structure: crate::transcription::Sparsity::Tape,
     };
     let problem = Problem {
         name: spec.problem.name.clone(),

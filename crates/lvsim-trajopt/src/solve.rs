@@ -1,5 +1,15 @@
 //! The optimization driver: transcribe, solve with IPOPT, estimate the collocation error,
 //! refine the mesh and warm-start, until the error meets the tolerance.
+//!
+//! **Structure fallback.** Each mesh is transcribed with [`OptimizeOptions::structure`]
+//! (by default the tape's structure, [`Sparsity::Tape`], found at the pass's initial guess).
+//! If an evaluation inside IPOPT finds a derivative entry outside that structure non-zero
+//! (the model took a branch not seen at the guess: a table segment, a clamp, a `max`), the
+//! transcription ends the run with [`TranscriptionError::StructureChanged`]; the driver then
+//! rebuilds the same mesh with [`Sparsity::Dense`] and solves again from the same starting
+//! point and options. The message is kept in [`MeshPass::structure_fallback`], the aborted
+//! run's iterations and time are counted in the pass. The next pass (refined mesh) finds
+//! its structure again at its own initial guess (the previous solution).
 
 use std::time::Instant;
 
@@ -8,7 +18,7 @@ use crate::ipopt::{IpoptError, IpoptOptions, SolveStatus, solve};
 use crate::nlp::{IterationInfo, Nlp};
 use crate::problem::{Guess, Problem};
 use crate::refine::{guess_from, interval_errors, refine_mesh};
-use crate::transcription::{Mesh, PhaseTrajectory, Transcription, TranscriptionError};
+use crate::transcription::{Mesh, PhaseTrajectory, Sparsity, Transcription, TranscriptionError};
 
 /// Options of [`optimize`].
 #[derive(Debug, Clone)]
@@ -26,6 +36,8 @@ pub struct OptimizeOptions {
     pub max_intervals: usize,
     /// IPOPT options.
     pub ipopt: IpoptOptions,
+    /// Derivative structure of the NLP (see the module doc, "Structure fallback").
+    pub structure: Sparsity,
 }
 
 impl Default for OptimizeOptions {
@@ -43,6 +55,7 @@ impl Default for OptimizeOptions {
                 mu_strategy: "monotone".into(),
                 ..IpoptOptions::default()
             },
+            structure: Sparsity::Tape,
         }
     }
 }
@@ -67,7 +80,7 @@ pub struct MeshPass {
     pub nlp_size: (usize, usize, usize, usize),
     /// IPOPT's status.
     pub status: SolveStatus,
-    /// IPOPT iterations.
+    /// IPOPT iterations (including those of a run ended by a structure change).
     pub iterations: usize,
     /// Objective (unscaled).
     pub objective: f64,
@@ -75,8 +88,14 @@ pub struct MeshPass {
     pub max_error: Vec<f64>,
     /// Time to build the transcription (s).
     pub setup_s: f64,
-    /// Time in IPOPT (s).
+    /// Time in IPOPT (s), including a run ended by a structure change.
     pub solve_s: f64,
+    /// The derivative structure of the (last) solve of this pass.
+    pub structure: Sparsity,
+    /// Why the pass was solved again with [`Sparsity::Dense`]: the
+    /// [`TranscriptionError::StructureChanged`] message that ended the run with the tape's
+    /// structure, with its iterations (`None`: no fallback).
+    pub structure_fallback: Option<String>,
 }
 
 /// A violated constraint at the returned point.
@@ -141,6 +160,14 @@ impl OptimizationResult {
     pub fn solve_s(&self) -> f64 {
         self.passes.iter().map(|p| p.solve_s).sum()
     }
+    /// The structure-fallback notes of the passes that needed one
+    /// ([`MeshPass::structure_fallback`]).
+    pub fn structure_fallbacks(&self) -> Vec<&str> {
+        self.passes
+            .iter()
+            .filter_map(|p| p.structure_fallback.as_deref())
+            .collect()
+    }
 }
 
 /// Observer of solver iterations: (mesh pass, iteration).
@@ -171,26 +198,45 @@ pub fn optimize(
     let mut ipopt = options.ipopt.clone();
     loop {
         let pass = passes.len();
-        let t0 = Instant::now();
-        let mut tr = Transcription::with_guesses(
-            problem,
-            options.method,
-            &meshes,
-            guesses.as_deref(),
-            parameter_guess.as_deref(),
-        )?;
-        if let Some(p) = progress.as_deref_mut() {
-            // Forward iterations to the caller with the pass number.
-            let p: &mut dyn FnMut(usize, &IterationInfo) = p;
-            let cb: Box<dyn FnMut(&IterationInfo) -> bool + '_> = Box::new(move |info| {
-                p(pass, info);
-                true
-            });
-            tr.on_iteration = Some(cb);
-        }
-        let setup_s = t0.elapsed().as_secs_f64();
-        let sol = solve(&mut tr, &ipopt, None)?;
-        tr.on_iteration = None;
+        let mut structure = options.structure;
+        let mut structure_fallback: Option<String> = None;
+        let (mut setup_s, mut solve_s, mut aborted_iterations) = (0.0, 0.0, 0);
+        let (mut tr, sol) = loop {
+            let t0 = Instant::now();
+            let mut tr = Transcription::with_structure(
+                problem,
+                options.method,
+                &meshes,
+                guesses.as_deref(),
+                parameter_guess.as_deref(),
+                structure,
+            )?;
+            if let Some(p) = progress.as_deref_mut() {
+                // Forward iterations to the caller with the pass number.
+                let p: &mut dyn FnMut(usize, &IterationInfo) = p;
+                let cb: Box<dyn FnMut(&IterationInfo) -> bool + '_> = Box::new(move |info| {
+                    p(pass, info);
+                    true
+                });
+                tr.on_iteration = Some(cb);
+            }
+            setup_s += t0.elapsed().as_secs_f64();
+            let sol = solve(&mut tr, &ipopt, None)?;
+            tr.on_iteration = None;
+            solve_s += sol.solve_time.as_secs_f64();
+            match tr.structure_error() {
+                Some(e) if structure != Sparsity::Dense => {
+                    // The tape's structure missed a branch: solve again, densely.
+                    structure_fallback = Some(format!(
+                        "{e}; the run with the tape's structure stopped after {} iterations, re-solved with the dense structure",
+                        sol.iterations
+                    ));
+                    aborted_iterations += sol.iterations;
+                    structure = Sparsity::Dense;
+                }
+                _ => break (tr, sol),
+            }
+        };
         let x = tr.unscaled(&sol.x);
         let phases = tr.trajectory(&x);
         let pvalues = tr.parameter_values(&x);
@@ -223,11 +269,13 @@ pub fn optimize(
             intervals: meshes.iter().map(Mesh::intervals).collect(),
             nlp_size: (n, m, nj, nh),
             status: sol.status,
-            iterations: sol.iterations,
+            iterations: sol.iterations + aborted_iterations,
             objective,
             max_error: max_error.clone(),
             setup_s,
-            solve_s: sol.solve_time.as_secs_f64(),
+            solve_s,
+            structure,
+            structure_fallback,
         });
         let success = sol.status.is_success();
         let mut new_meshes = Vec::with_capacity(np);

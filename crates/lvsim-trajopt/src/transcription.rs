@@ -104,6 +104,23 @@ pub enum TranscriptionError {
         /// What is wrong.
         reason: String,
     },
+    /// A derivative entry left out of the NLP structure (structurally zero at every point of
+    /// the initial guess, see the module doc, "Structure") is not zero: the model has taken
+    /// another branch. The solver run is ended; [`crate::solve::optimize`] re-solves with
+    /// [`Sparsity::Dense`].
+    #[error(
+        "phase `{phase}`, t = {t} s: {what} depends on {input}, which the structure found at the initial guess left out"
+    )]
+    StructureChanged {
+        /// Phase name.
+        phase: String,
+        /// Time of the point (s).
+        t: f64,
+        /// The Jacobian row ([`Transcription::describe_row`]) or Hessian entry.
+        what: String,
+        /// The variable (state, control, parameter, t0 or tf).
+        input: String,
+    },
     /// The model fails at the initial guess.
     #[error("phase `{phase}`: the model fails at the initial guess (t = {t} s): {source}")]
     Model {
@@ -133,6 +150,88 @@ impl Mesh {
     /// Number of intervals.
     pub fn intervals(&self) -> usize {
         self.breaks.len().saturating_sub(1)
+    }
+}
+
+/// Which entries of the per-point derivative blocks the NLP structures hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sparsity {
+    /// Only the entries the recording tape finds structurally non-zero at some point of the
+    /// initial guess ([`crate::model::PointFunctions::structure`], united over the points;
+    /// see the module doc, "Structure"), checked at every evaluation.
+    #[default]
+    Tape,
+    /// Every entry of each point's block over its local variables `[x, u, t₀, t_f]`.
+    Dense,
+}
+
+/// The entries of the per-point blocks of one phase that the NLP structures hold, in the
+/// point inputs `z = [x, u, t]`.
+#[derive(Debug, Clone)]
+struct PhaseSparsity {
+    /// Per output `[f; path; L]`: the inputs of its Jacobian row.
+    jac: Vec<InputMask>,
+    /// Per input (row of the symmetric `nz × nz` Hessian of the point's Lagrangian terms):
+    /// the inputs of its row.
+    hess: Vec<InputMask>,
+    /// The inputs of `∇φ_T`, `φ_T = w_fᵀ f + w_l·L` (the terms the duration multiplies):
+    /// the union of the rate rows and the integrand row.
+    phi_t: InputMask,
+    /// Per state: its defect rows keep their t₀ and t_f columns (the rate is not constant,
+    /// or not zero at some point of the guess: `∂(T·f)/∂t_f ∋ f`).
+    rate_time: Vec<bool>,
+}
+
+impl PhaseSparsity {
+    fn dense(d: Dims) -> Self {
+        let all = InputMask::all(d.nz());
+        Self {
+            jac: vec![all; d.nout()],
+            hess: vec![all; d.nz()],
+            phi_t: all,
+            rate_time: vec![true; d.nx],
+        }
+    }
+    /// Whether the Jacobian entry of defect row `comp` at local variable `k` (of `nv`: x, u
+    /// when collocated, then t₀, t_f) is kept.
+    fn defect_keeps(&self, comp: usize, k: usize, nv: usize) -> bool {
+        if k + 2 >= nv {
+            self.rate_time[comp]
+        } else {
+            self.jac[comp].contains(k)
+        }
+    }
+    /// Same for path row `comp` (an output index ≥ n_x); `t` is the index of t in z.
+    fn path_keeps(&self, comp: usize, k: usize, nv: usize, t: usize) -> bool {
+        self.jac[comp].contains(if k + 2 >= nv { t } else { k })
+    }
+    /// Whether the Hessian entry between local variables `a` and `b` (x, u, t₀, t_f of a
+    /// collocated point, `nl = nz + 1` of them) is kept: through `t = t₀ + τT` and the
+    /// factor `T = t_f − t₀` of `φ_T`, the t₀ and t_f entries of input `a` are
+    /// `∂²Φ/∂z_a∂t·(1−τ or τ) ∓ ∂φ_T/∂z_a`.
+    fn hess_keeps(&self, a: usize, b: usize, nz: usize) -> bool {
+        let t = nz - 1;
+        let time = |k: usize| k >= t;
+        match (time(a), time(b)) {
+            (false, false) => self.hess[a].contains(b),
+            (true, false) => self.hess[b].contains(t) || self.phi_t.contains(b),
+            (false, true) => self.hess[a].contains(t) || self.phi_t.contains(a),
+            (true, true) => self.hess[t].contains(t) || self.phi_t.contains(t),
+        }
+    }
+}
+
+/// Value index of an entry left out of a structure.
+const NONE: usize = usize::MAX;
+
+/// Adds `v` to `values[i]`; an entry left out (`i == NONE`) must be exactly zero (false if not).
+#[inline]
+fn put(values: &mut [f64], i: usize, v: f64) -> bool {
+    if i == NONE {
+        v == 0.0
+    } else {
+        values[i] += v;
+        true
     }
 }
 
@@ -169,7 +268,8 @@ struct DynPlan {
     comp: usize,
     coef: f64,
     row: usize,
-    /// Jacobian value indices for the point's z columns (x, u) then t₀, t_f.
+    /// Jacobian value indices for the point's z columns (x, u) then t₀, t_f (`NONE`: left out
+    /// of the structure, must be zero).
     idx: Vec<usize>,
 }
 
@@ -203,7 +303,8 @@ struct PhaseLayout {
     /// The state components with defect rows (see [`crate::model::PhaseModel::constant_states`]).
     dcomps: Vec<usize>,
     /// Per point: Hessian value index for each (a, b) with a ≥ b over the point's local
-    /// variables [x, u, t₀, t_f] (row-major over the local square, unused above the diagonal).
+    /// variables [x, u, t₀, t_f] (row-major over the local square, unused above the diagonal;
+    /// `NONE` for an entry left out of the structure).
     hess_idx: Vec<Vec<usize>>,
     method: Method,
     mesh: Mesh,
@@ -273,6 +374,10 @@ pub struct Transcription<'p> {
     pub on_iteration: Option<IterationHook<'p>>,
     /// Number of model evaluations per kind (values, Jacobians, Hessians), for benchmarks.
     pub evaluations: [usize; 3],
+    /// The structure choice this transcription was built with.
+    structure: Sparsity,
+    /// The first entry outside the structure found non-zero (ends the solver run).
+    structure_error: Option<TranscriptionError>,
 }
 
 struct Builder {
@@ -317,6 +422,68 @@ fn check_bound(
         });
     }
     Ok(())
+}
+
+/// The tape's structure of a phase's point functions, united over its collocated points at
+/// the starting point `start` (see the module doc, "Structure").
+fn phase_sparsity(
+    model: &dyn crate::model::PointFunctions,
+    phase: &str,
+    points: &[Point],
+    controls: &[ControlCol],
+    start: &[f64],
+    (t0, tf): (usize, usize),
+) -> Result<PhaseSparsity, TranscriptionError> {
+    let d = model.dims();
+    let nz = d.nz();
+    if nz > crate::model::MAX_POINT_INPUTS {
+        return Err(TranscriptionError::Model {
+            phase: phase.into(),
+            t: start[t0],
+            source: ModelError::TooManyInputs(nz),
+        });
+    }
+    let mut sp = PhaseSparsity {
+        jac: vec![InputMask::empty(); d.nout()],
+        hess: vec![InputMask::empty(); nz],
+        phi_t: InputMask::empty(),
+        rate_time: vec![false; d.nx],
+    };
+    let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
+    let mut out = vec![0.0; d.nout()];
+    for p in points {
+        let Some(u) = p.u else { continue };
+        z[..d.nx].copy_from_slice(&start[p.x..p.x + d.nx]);
+        for (i, c) in controls.iter().enumerate() {
+            z[d.nx + i] = start[c.at(u)];
+        }
+        let t = start[t0] + p.spec.tau * (start[tf] - start[t0]);
+        z[nz - 1] = t;
+        let model_err = |source| TranscriptionError::Model {
+            phase: phase.into(),
+            t,
+            source,
+        };
+        let s = model.structure(&z[..nz]).map_err(model_err)?;
+        model.values(&z[..nz], &mut out).map_err(model_err)?;
+        for (a, b) in sp.jac.iter_mut().zip(&s.jacobian) {
+            *a = a.union(*b);
+        }
+        for (a, b) in sp.hess.iter_mut().zip(&s.hessian) {
+            *a = a.union(*b);
+        }
+        for (rt, f) in sp.rate_time.iter_mut().zip(&out) {
+            *rt |= *f != 0.0;
+        }
+    }
+    for i in 0..d.nx {
+        sp.rate_time[i] |= sp.jac[i] != InputMask::empty();
+        sp.phi_t = sp.phi_t.union(sp.jac[i]);
+    }
+    if d.nl > 0 {
+        sp.phi_t = sp.phi_t.union(sp.jac[d.nx + d.np]);
+    }
+    Ok(sp)
 }
 
 /// Checks the static parameters and their uses; returns each parameter's bounds intersected
@@ -446,6 +613,19 @@ impl<'p> Transcription<'p> {
         meshes: &[Mesh],
         guesses: Option<&[crate::problem::Guess]>,
         parameters: Option<&[f64]>,
+    ) -> Result<Self, TranscriptionError> {
+        Self::with_structure(problem, method, meshes, guesses, parameters, Sparsity::Tape)
+    }
+
+    /// As [`Transcription::with_guesses`], with the given choice of derivative structure
+    /// (see the module doc, "Structure").
+    pub fn with_structure(
+        problem: &'p Problem,
+        method: Method,
+        meshes: &[Mesh],
+        guesses: Option<&[crate::problem::Guess]>,
+        parameters: Option<&[f64]>,
+        structure: Sparsity,
     ) -> Result<Self, TranscriptionError> {
         if meshes.len() != problem.phases.len() {
             return Err(TranscriptionError::Index(format!(
@@ -688,6 +868,12 @@ impl<'p> Transcription<'p> {
                 .or(ph.t0.magnitude())
                 .unwrap_or(tfg.abs().max(t0g.abs()).max(1.0));
             x_scale.extend([ph.t0.magnitude().unwrap_or(tscale), tscale]);
+            let sparsity = match structure {
+                Sparsity::Dense => PhaseSparsity::dense(d),
+                Sparsity::Tape => {
+                    phase_sparsity(&*ph.model, name, &points, &controls, &start, (t0, tf))?
+                }
+            };
 
             // Local variable list of a point: x, u (a parameter's column for the controls it
             // supplies), t0, tf.
@@ -728,7 +914,18 @@ impl<'p> Transcription<'p> {
                     }
                     for &(p, c) in &r.dynamics {
                         let vars = local(&points[p]);
-                        let idx = vars.iter().map(|&v| jb.idx(row, v)).collect();
+                        let nv = vars.len();
+                        let idx = vars
+                            .iter()
+                            .enumerate()
+                            .map(|(k, &v)| {
+                                if sparsity.defect_keeps(comp, k, nv) {
+                                    jb.idx(row, v)
+                                } else {
+                                    NONE
+                                }
+                            })
+                            .collect();
                         dyn_plans.push(DynPlan {
                             point: p,
                             comp,
@@ -752,7 +949,18 @@ impl<'p> Transcription<'p> {
                     con_lo.push(ph.path_bounds[k].lo);
                     con_hi.push(ph.path_bounds[k].hi);
                     g_scale.push(ph.path_bounds[k].magnitude().unwrap_or(1.0));
-                    let idx = vars.iter().map(|&v| jb.idx(row, v)).collect();
+                    let nv = vars.len();
+                    let idx = vars
+                        .iter()
+                        .enumerate()
+                        .map(|(c, &v)| {
+                            if sparsity.path_keeps(d.nx + k, c, nv, d.nz() - 1) {
+                                jb.idx(row, v)
+                            } else {
+                                NONE
+                            }
+                        })
+                        .collect();
                     path_plans.push(PathPlan {
                         point: j,
                         k,
@@ -865,10 +1073,12 @@ impl<'p> Transcription<'p> {
                 }
                 let vars = local(p);
                 let nl = vars.len();
-                let mut v = vec![usize::MAX; nl * nl];
+                let mut v = vec![NONE; nl * nl];
                 for a in 0..nl {
                     for b in 0..=a {
-                        v[a * nl + b] = hb.lower(vars[a], vars[b]);
+                        if sparsity.hess_keeps(a, b, d.nz()) {
+                            v[a * nl + b] = hb.lower(vars[a], vars[b]);
+                        }
                     }
                 }
                 hess_idx.push(v);
@@ -1104,6 +1314,8 @@ impl<'p> Transcription<'p> {
             hbuf,
             on_iteration: None,
             evaluations: [0; 3],
+            structure,
+            structure_error: None,
         };
         // Check the model at the guess, and set the objective scale.
         let x0 = t.start.clone();
@@ -1428,6 +1640,65 @@ impl<'p> Transcription<'p> {
         Ok(())
     }
 
+    /// The structure choice this transcription was built with.
+    pub fn structure(&self) -> Sparsity {
+        self.structure
+    }
+
+    /// The first derivative entry outside the structure found non-zero by an evaluation
+    /// ([`TranscriptionError::StructureChanged`]), if any; once set, every NLP callback fails
+    /// and the solver stops at its next iteration.
+    pub fn structure_error(&self) -> Option<&TranscriptionError> {
+        self.structure_error.as_ref()
+    }
+
+    fn stopped(&self) -> Result<(), EvalError> {
+        match &self.structure_error {
+            Some(e) => Err(eval_err(e.clone())),
+            None => Ok(()),
+        }
+    }
+
+    /// Name of local variable `k` of a point of phase `pi` (x, u when `has_u`, t₀, t_f).
+    fn local_name(&self, pi: usize, has_u: bool, k: usize) -> String {
+        let ph = &self.problem.phases[pi];
+        let d = self.phases[pi].dims;
+        let nu = if has_u { d.nu } else { 0 };
+        if k < d.nx {
+            return format!("state {}", ph.model.state_names()[k]);
+        }
+        if k < d.nx + nu {
+            let i = k - d.nx;
+            let name = &ph.model.control_names()[i];
+            return match self.phases[pi].controls[i] {
+                ControlCol::Point(_) => format!("control {name}"),
+                ControlCol::Parameter(c) => format!(
+                    "control {name} (parameter `{}`)",
+                    self.problem.parameters[c].name
+                ),
+            };
+        }
+        if k == d.nx + nu { "t0" } else { "tf" }.into()
+    }
+
+    fn structure_changed(
+        &self,
+        pi: usize,
+        point: usize,
+        x: &[f64],
+        what: String,
+        input: String,
+    ) -> TranscriptionError {
+        let ph = &self.phases[pi];
+        let (t0, tf) = (x[ph.t0], x[ph.tf]);
+        TranscriptionError::StructureChanged {
+            phase: self.problem.phases[pi].name.clone(),
+            t: t0 + ph.points[point].spec.tau * (tf - t0),
+            what,
+            input,
+        }
+    }
+
     fn phase_of_row(&self, row: usize) -> usize {
         // Phases' rows are contiguous and increasing; find the last phase starting ≤ row.
         self.phases
@@ -1530,6 +1801,7 @@ impl Nlp for Transcription<'_> {
         }
     }
     fn objective(&mut self, y: &[f64]) -> Result<f64, EvalError> {
+        self.stopped()?;
         let x = self.unscale(y);
         let r = (|| {
             if self.phases.iter().any(|p| p.dims.nl > 0) {
@@ -1541,6 +1813,7 @@ impl Nlp for Transcription<'_> {
         Ok(r? / self.f_scale)
     }
     fn gradient(&mut self, y: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
+        self.stopped()?;
         let x = self.unscale(y);
         let r = (|| {
             grad.fill(0.0);
@@ -1599,6 +1872,7 @@ impl Nlp for Transcription<'_> {
         Ok(())
     }
     fn constraints(&mut self, y: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.stopped()?;
         let x = self.unscale(y);
         let r = self
             .eval_points(&x, false)
@@ -1615,7 +1889,9 @@ impl Nlp for Transcription<'_> {
         self.jac_entries.clone()
     }
     fn jacobian_values(&mut self, y: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.stopped()?;
         let x = self.unscale(y);
+        let mut changed: Option<TranscriptionError> = None;
         let r = (|| {
             self.eval_points(&x, true).map_err(eval_err)?;
             values.fill(0.0);
@@ -1633,13 +1909,34 @@ impl Nlp for Transcription<'_> {
                 let f = self.out[pi][dp.point * no + dp.comp];
                 let has_u = ph.points[dp.point].u.is_some();
                 let na = d.nx + if has_u { d.nu } else { 0 };
+                let mut bad = None;
                 for a in 0..na {
-                    values[dp.idx[a]] += dp.coef * big_t * jr[a];
+                    if !put(values, dp.idx[a], dp.coef * big_t * jr[a]) {
+                        bad.get_or_insert(a);
+                    }
                 }
                 let tau = ph.points[dp.point].spec.tau;
                 let ft = jr[d.nx + d.nu];
-                values[dp.idx[na]] += dp.coef * (-f + big_t * ft * (1.0 - tau));
-                values[dp.idx[na + 1]] += dp.coef * (f + big_t * ft * tau);
+                if !put(
+                    values,
+                    dp.idx[na],
+                    dp.coef * (-f + big_t * ft * (1.0 - tau)),
+                ) {
+                    bad.get_or_insert(na);
+                }
+                if !put(values, dp.idx[na + 1], dp.coef * (f + big_t * ft * tau)) {
+                    bad.get_or_insert(na + 1);
+                }
+                if let Some(a) = bad {
+                    let e = self.structure_changed(
+                        pi,
+                        dp.point,
+                        &x,
+                        self.describe_row(dp.row),
+                        self.local_name(pi, has_u, a),
+                    );
+                    return Err(eval_err(changed.insert(e).clone()));
+                }
             }
             for pp in &self.path_plans {
                 let pi = self.phase_of_row(pp.row);
@@ -1649,12 +1946,29 @@ impl Nlp for Transcription<'_> {
                 let base = (pp.point * no + d.nx + pp.k) * nz;
                 let jr = &self.jac[pi][base..base + nz];
                 let na = d.nx + d.nu;
+                let mut bad = None;
                 for a in 0..na {
-                    values[pp.idx[a]] += jr[a];
+                    if !put(values, pp.idx[a], jr[a]) {
+                        bad.get_or_insert(a);
+                    }
                 }
                 let tau = ph.points[pp.point].spec.tau;
-                values[pp.idx[na]] += jr[na] * (1.0 - tau);
-                values[pp.idx[na + 1]] += jr[na] * tau;
+                if !put(values, pp.idx[na], jr[na] * (1.0 - tau)) {
+                    bad.get_or_insert(na);
+                }
+                if !put(values, pp.idx[na + 1], jr[na] * tau) {
+                    bad.get_or_insert(na + 1);
+                }
+                if let Some(a) = bad {
+                    let e = self.structure_changed(
+                        pi,
+                        pp.point,
+                        &x,
+                        self.describe_row(pp.row),
+                        self.local_name(pi, true, a),
+                    );
+                    return Err(eval_err(changed.insert(e).clone()));
+                }
             }
             let mut e = [0.0; crate::model::MAX_POINT_INPUTS];
             let mut ge = [0.0; crate::model::MAX_POINT_INPUTS];
@@ -1672,6 +1986,9 @@ impl Nlp for Transcription<'_> {
             Ok(())
         })();
         self.xbuf = x;
+        if let Some(e) = changed {
+            self.structure_error.get_or_insert(e);
+        }
         r?;
         for (v, &(r, c)) in values.iter_mut().zip(&self.jac_entries) {
             *v *= self.x_scale[c] / self.g_scale[r];
@@ -1688,7 +2005,9 @@ impl Nlp for Transcription<'_> {
         lambda: &[f64],
         values: &mut [f64],
     ) -> Result<(), EvalError> {
+        self.stopped()?;
         let x = self.unscale(y);
+        let mut changed: Option<TranscriptionError> = None;
         let sigma = obj_factor / self.f_scale;
         let lam: Vec<f64> = lambda
             .iter()
@@ -1801,20 +2120,39 @@ impl Nlp for Transcription<'_> {
                     let tau = p.spec.tau;
                     let it = nz - 1; // t within z
                     let idx = &ph.hess_idx[j];
+                    // The first entry left out of the structure that is not zero.
+                    let mut bad: Option<(usize, usize)> = None;
+                    let mut add = |a: usize, b: usize, v: f64| {
+                        if !put(values, idx[a * nl + b], v) {
+                            bad.get_or_insert((a, b));
+                        }
+                    };
                     for a in 0..na {
                         for b in 0..=a {
-                            values[idx[a * nl + b]] += h[a * nz + b];
+                            add(a, b, h[a * nz + b]);
                         }
                         let hat = h[a * nz + it];
-                        values[idx[na * nl + a]] += hat * (1.0 - tau) - gphi[a];
-                        values[idx[(na + 1) * nl + a]] += hat * tau + gphi[a];
+                        add(na, a, hat * (1.0 - tau) - gphi[a]);
+                        add(na + 1, a, hat * tau + gphi[a]);
                     }
                     let htt = h[it * nz + it];
                     let gt = gphi[it];
-                    values[idx[na * nl + na]] += htt * (1.0 - tau).powi(2) - 2.0 * (1.0 - tau) * gt;
-                    values[idx[(na + 1) * nl + (na + 1)]] += htt * tau * tau + 2.0 * tau * gt;
-                    values[idx[(na + 1) * nl + na]] +=
-                        htt * tau * (1.0 - tau) + gt * (1.0 - 2.0 * tau);
+                    add(na, na, htt * (1.0 - tau).powi(2) - 2.0 * (1.0 - tau) * gt);
+                    add(na + 1, na + 1, htt * tau * tau + 2.0 * tau * gt);
+                    add(na + 1, na, htt * tau * (1.0 - tau) + gt * (1.0 - 2.0 * tau));
+                    if let Some((a, b)) = bad {
+                        let e = self.structure_changed(
+                            pi,
+                            j,
+                            &x,
+                            format!(
+                                "the Hessian of the Lagrangian, column {},",
+                                self.local_name(pi, true, b)
+                            ),
+                            self.local_name(pi, true, a),
+                        );
+                        return Err(eval_err(changed.insert(e).clone()));
+                    }
                 }
                 self.evaluations[2] += ph.points.len();
             }
@@ -1858,6 +2196,9 @@ impl Nlp for Transcription<'_> {
             Ok(())
         })();
         self.xbuf = x;
+        if let Some(e) = changed {
+            self.structure_error.get_or_insert(e);
+        }
         r?;
         for (v, &(a, b)) in values.iter_mut().zip(&self.hess_entries) {
             *v *= self.x_scale[a] * self.x_scale[b];
@@ -1865,6 +2206,10 @@ impl Nlp for Transcription<'_> {
         Ok(())
     }
     fn intermediate(&mut self, info: &IterationInfo) -> bool {
+        // A derivative outside the structure ends the run (see the module doc, "Structure").
+        if self.structure_error.is_some() {
+            return false;
+        }
         match &mut self.on_iteration {
             Some(f) => f(info),
             None => true,

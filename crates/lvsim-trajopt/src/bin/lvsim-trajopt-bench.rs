@@ -1,9 +1,12 @@
 //! Benchmark runner for `bench/trajopt_compare.sh`: solves a problem file on the given meshes
 //! and prints one JSON line per run: intervals, iterations, optimum, total time (problem file
 //! load + transcription + derivative structures + solve) and solve-only time (in IPOPT,
-//! including the derivative evaluations it calls). Best of `--repeat` runs.
+//! including the derivative evaluations it calls), the NLP's Jacobian and Hessian non-zeros
+//! (`jac_nnz`, `hess_nnz`, last pass) and whether a pass fell back to the dense structure
+//! (`structure_fallback`). Best of `--repeat` runs. `--dense` builds the NLP with the dense
+//! per-point structure instead of the tape's.
 //!
-//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--ipopt NAME=VALUE …] N [N …]`
+//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--dense] [--ipopt NAME=VALUE …] N [N …]`
 
 use std::path::Path;
 use std::time::Instant;
@@ -12,6 +15,7 @@ use lvsim_trajopt::collocation::Method;
 use lvsim_trajopt::ipopt::OptionValue;
 use lvsim_trajopt::ocp_file::load_problem;
 use lvsim_trajopt::solve::optimize;
+use lvsim_trajopt::transcription::Sparsity;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -25,6 +29,7 @@ fn main() {
     let mut repeat = 3usize;
     let mut ns = Vec::new();
     let mut extra = Vec::new();
+    let mut structure = Sparsity::Tape;
     let mut i = 1;
     while i < args.len() {
         match args[i].as_str() {
@@ -57,6 +62,7 @@ fn main() {
                 };
                 extra.push((k.to_string(), value));
             }
+            "--dense" => structure = Sparsity::Dense,
             "--repeat" => {
                 i += 1;
                 repeat = args.get(i).and_then(|s| s.parse().ok()).unwrap_or(3);
@@ -72,7 +78,7 @@ fn main() {
         i += 1;
     }
     for n in ns {
-        let mut best: Option<(f64, f64, usize, f64, String, f64)> = None;
+        let mut best: Option<(f64, f64, usize, f64, String, f64, (usize, usize), bool)> = None;
         for _ in 0..repeat.max(1) {
             let t0 = Instant::now();
             let case = match load_problem(Path::new(path)) {
@@ -89,6 +95,7 @@ fn main() {
             }
             opts.refine_tolerance = None;
             opts.ipopt.extra.extend(extra.iter().cloned());
+            opts.structure = structure;
             let r = match optimize(&case.problem, &opts, None) {
                 Ok(r) => r,
                 Err(e) => {
@@ -105,14 +112,18 @@ fn main() {
                 r.objective,
                 format!("{:?}", r.status),
                 tf,
+                r.passes
+                    .last()
+                    .map_or((0, 0), |p| (p.nlp_size.2, p.nlp_size.3)),
+                !r.structure_fallbacks().is_empty(),
             );
             if best.as_ref().is_none_or(|b| run.0 < b.0) {
                 best = Some(run);
             }
         }
-        if let Some((total, solve, it, obj, status, tf)) = best {
+        if let Some((total, solve, it, obj, status, tf, (jnz, hnz), fallback)) = best {
             println!(
-                "{{\"intervals\": {n}, \"method\": \"{}\", \"iterations\": {it}, \"objective\": {obj:.12}, \"tf_s\": {tf:.9}, \"total_s\": {total:.6}, \"solve_s\": {solve:.6}, \"status\": \"{status}\"}}",
+                "{{\"intervals\": {n}, \"method\": \"{}\", \"iterations\": {it}, \"objective\": {obj:.12}, \"tf_s\": {tf:.9}, \"total_s\": {total:.6}, \"solve_s\": {solve:.6}, \"status\": \"{status}\", \"jac_nnz\": {jnz}, \"hess_nnz\": {hnz}, \"structure_fallback\": {fallback}}}",
                 method
                     .map_or("file".to_string(), |m| format!("{m:?}"))
                     .replace('"', "")
