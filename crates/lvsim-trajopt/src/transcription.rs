@@ -16,12 +16,66 @@
 //! per-point Jacobian block (outputs × `[x, u, t]`) and the Hessian of the multiplier-weighted
 //! outputs. Time enters through the duration T = t_f − t₀ multiplying the rates and through
 //! t = t₀ + τT; the chain rule for both is applied here exactly (see
-//! [`crate::model::PointFunctions::hessian`]). The sparsity structure — the union of the per-point dense
-//! blocks, the linear terms and the endpoint blocks — is found once when the transcription is
-//! built. No finite differences. A parameter's column appears in the block of every point
-//! (of every phase) that uses it: the entries of one (row, column) or (column, column) pair
-//! are merged into one non-zero when the structure is built, and the per-point contributions
-//! are summed into it — the model's derivatives are used unchanged.
+//! [`crate::model::PointFunctions::hessian`]). The sparsity structure — the entries of the
+//! per-point blocks that can be non-zero (see "Structure" below), the linear terms and the
+//! endpoint blocks — is found once when the transcription is built. No finite differences. A
+//! parameter's column appears in the block of every point (of every phase) that uses it: the
+//! entries of one (row, column) or (column, column) pair are merged into one non-zero when the
+//! structure is built, and the per-point contributions are summed into it — the model's
+//! derivatives are used unchanged.
+//!
+//! **Structure.** Each point's blocks are dense over its local variables `[x, u, t₀, t_f]`,
+//! but many of their entries are structurally zero (a rate that does not depend on a state,
+//! a path function of the controls only): on Betts' shuttle 34 of the 70 Jacobian and 36 of
+//! the 100 Hessian entries of a point. IPOPT's factorization (MUMPS, most of a solve) scales
+//! with the non-zeros it is given, so by default ([`Sparsity::Tape`]) only the entries that
+//! can be non-zero are registered. When the transcription is built, the recording tape
+//! ([`crate::model::PointFunctions::structure`], [`crate::tape::PointStructure`]) gives at every
+//! collocated point of the starting point (the guess, clamped to the bounds) the inputs each
+//! output depends on, `J_r`, and the input pairs with a possibly non-zero second derivative of
+//! some output, `H`, for the branches the model takes there; they are united over the points
+//! of each phase (one structure per phase). The NLP entries follow by the chain rule through
+//! `T = t_f − t₀` and `t = t₀ + τT`:
+//!
+//! * defect row of state `i` (term `c·T·f_i` of a point): the x and u columns in `J_i`;
+//!   t₀ and t_f (`∂/∂t_f = c·(f_i + T·τ·∂f_i/∂t)`, `∂/∂t₀ = c·(−f_i + T·(1−τ)·∂f_i/∂t)`)
+//!   unless `f_i` is constant and zero at every point of the guess;
+//! * path row `k`: the x and u columns in `J_k`; t₀ and t_f if `J_k` contains t;
+//! * Hessian of a point's terms `Φ = T·φ_T + w_pᵀ·path`, `φ_T = w_fᵀ f + w_l·L`: the x/u pair
+//!   `(a, b)` if `H(a, b)`; `(a, t₀)` and `(a, t_f)` if `H(a, t)` or `φ_T` depends on `z_a`
+//!   (`a` in the `J` of a rate or of the integrand), since
+//!   `∂²Φ/∂z_a∂t_f = τ·∂²Φ/∂z_a∂t + ∂φ_T/∂z_a` — the duration multiplies the rates, so
+//!   `∂²/∂x∂t_f ≠ 0` wherever `∂f/∂x ≠ 0`; the t₀/t_f pairs if `H(t, t)` or `φ_T` depends on t.
+//!
+//! Linear rows (control rates, durations, linkages, boundary values given by parameters) and
+//! the endpoint blocks (boundary conditions, Mayer terms) are registered whole, as before. A
+//! control supplied by a parameter takes that control's entries, in the parameter's column.
+//!
+//! Measured (HS; registered here → as IPOPT counts them after removing the fixed variables'
+//! columns): Betts' shuttle, N = 100: Jacobian 30,026 → 21,826 (IPOPT 25,749 → 20,557),
+//! Hessian 12,666 → 10,461 (IPOPT 8,806 both: the Hessian zeros the tape finds are in the
+//! columns of the fixed propellant state and t₀, or are per-point t_f entries that merge into
+//! one; the remaining 8 inputs are all coupled, since the general 3-DOF model reaches
+//! the rates through the ECEF position — CasADi's Betts equations give 16,414 and 6,184).
+//! Delta III in ECI states, 20 intervals per phase: Jacobian 34,814 → 23,710 (IPOPT 32,119 →
+//! 21,355), Hessian 12,312 both (its Lagrangian couples every input of a point). Iterations
+//! and optima are unchanged; MUMPS's time did not follow the non-zeros (within ±15 % either
+//! way, depending on the problem size: its fill depends on the ordering).
+//!
+//! *Branches.* The structure is that of the branches taken at the guess points; the model
+//! may take another one later (a table segment, a clamp, a `max`). Every Jacobian and Hessian
+//! evaluation computes the dense per-point blocks anyway, so each contribution to an entry
+//! left out is compared with exactly 0.0 as the values are accumulated (one comparison per
+//! entry, no allocation; structural zeros are exact zeros of the dual-number and tape
+//! derivatives, so no tolerance applies, and a NaN counts as non-zero). A non-zero one is
+//! never dropped: it is a [`TranscriptionError::StructureChanged`] naming the phase, the time,
+//! the row ([`Transcription::describe_row`]) or Hessian column and the input; that callback
+//! and every later one fail, the iteration callback stops IPOPT, and
+//! [`Transcription::structure_error`] holds the error. [`crate::solve::optimize`] then rebuilds
+//! the mesh with [`Sparsity::Dense`] (every entry of the local blocks: the structure before
+//! this choice) and solves again from the same start, noting it in
+//! [`crate::solve::MeshPass::structure_fallback`]. The `active` input mask of the Hessian
+//! pass ([`crate::model::InputMask`]) is independent of this and unchanged.
 //!
 //! **Scaling.** The NLP variables are `y = x / s_x` with `s_x` from the variable's bounds
 //! (the larger finite magnitude) or, when unbounded, the largest magnitude of that state or

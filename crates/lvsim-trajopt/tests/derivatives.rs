@@ -10,7 +10,7 @@ use lvsim_trajopt::endpoint::Component;
 use lvsim_trajopt::model::{Dims, ModelError, PhaseModel};
 use lvsim_trajopt::nlp::Nlp;
 use lvsim_trajopt::problem::{Bound, BoundaryConstraint, End, Guess, MayerTerm, Phase, Problem};
-use lvsim_trajopt::transcription::{Mesh, Transcription};
+use lvsim_trajopt::transcription::{Mesh, Sparsity, Transcription};
 
 /// Brachistochrone with an explicitly time-dependent term so ∂f/∂t ≠ 0.
 struct Brach;
@@ -113,6 +113,8 @@ fn check(method: Method) {
         }],
     )
     .expect("transcription");
+    // The derivatives checked are those on the tape's (sparse) structure.
+    assert_eq!(tr.structure(), Sparsity::Tape);
     let n = tr.n_vars();
     let m = tr.n_cons();
     let mut y = vec![0.0; n];

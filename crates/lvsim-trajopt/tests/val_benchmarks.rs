@@ -20,7 +20,7 @@ use lvsim_trajopt::nlp::Nlp;
 use lvsim_trajopt::ocp_file::{OcpCase, load_problem};
 use lvsim_trajopt::resim::resimulate;
 use lvsim_trajopt::solve::optimize;
-use lvsim_trajopt::transcription::{Mesh, Transcription};
+use lvsim_trajopt::transcription::{Mesh, Sparsity, Transcription};
 
 fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -56,6 +56,13 @@ fn val_shuttle_crossrange_hermite_simpson_n100() {
     assert_eq!(case.options.intervals, vec![100]);
     let r = optimize(&case.problem, &case.options, None).expect("optimize");
     assert!(r.status.is_success(), "{:?}", r.status);
+    // Solved on the tape's structure, which held at every iterate.
+    assert_eq!(r.passes[0].structure, Sparsity::Tape);
+    assert!(
+        r.structure_fallbacks().is_empty(),
+        "{:?}",
+        r.structure_fallbacks()
+    );
     let lat = -r.objective;
     let tf = r.phases[0].tf;
     let reference = casadi("shuttle_ref.json");
@@ -139,6 +146,11 @@ fn val_delta_iii_final_mass() {
     let case = load("delta-iii-ascent.toml");
     let r = optimize(&case.problem, &case.options, None).expect("optimize");
     assert!(r.status.is_success(), "{:?}", r.status);
+    assert!(
+        r.structure_fallbacks().is_empty(),
+        "{:?}",
+        r.structure_fallbacks()
+    );
     let m = -r.objective;
     let reference = casadi("delta3_ref.json");
     let tf_ref = reference["refined"]["tf_s"].as_f64().expect("tf");
@@ -277,6 +289,8 @@ fn val_derivatives_match_central_differences_on_benchmark_problems() {
                 .map(|_| Mesh::uniform(2))
                 .collect();
             let mut tr = Transcription::new(&case.problem, method, &meshes).expect("transcription");
+            // The derivatives checked are those on the tape's (sparse) structure.
+            assert_eq!(tr.structure(), Sparsity::Tape);
             let (n, m) = (tr.n_vars(), tr.n_cons());
             let mut y = vec![0.0; n];
             tr.initial_point(&mut y);

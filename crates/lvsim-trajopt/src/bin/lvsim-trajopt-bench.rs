@@ -17,6 +17,19 @@ use lvsim_trajopt::ocp_file::load_problem;
 use lvsim_trajopt::solve::optimize;
 use lvsim_trajopt::transcription::Sparsity;
 
+/// One run's figures.
+struct Run {
+    total: f64,
+    solve: f64,
+    it: usize,
+    obj: f64,
+    status: String,
+    tf: f64,
+    /// Jacobian and Hessian non-zeros of the last pass.
+    nnz: (usize, usize),
+    fallback: bool,
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(path) = args.first() else {
@@ -78,7 +91,7 @@ fn main() {
         i += 1;
     }
     for n in ns {
-        let mut best: Option<(f64, f64, usize, f64, String, f64, (usize, usize), bool)> = None;
+        let mut best: Option<Run> = None;
         for _ in 0..repeat.max(1) {
             let t0 = Instant::now();
             let case = match load_problem(Path::new(path)) {
@@ -105,23 +118,34 @@ fn main() {
             };
             let total = t0.elapsed().as_secs_f64();
             let tf = r.phases.last().map_or(f64::NAN, |p| p.tf);
-            let run = (
+            let run = Run {
                 total,
-                r.solve_s(),
-                r.iterations(),
-                r.objective,
-                format!("{:?}", r.status),
+                solve: r.solve_s(),
+                it: r.iterations(),
+                obj: r.objective,
+                status: format!("{:?}", r.status),
                 tf,
-                r.passes
+                nnz: r
+                    .passes
                     .last()
                     .map_or((0, 0), |p| (p.nlp_size.2, p.nlp_size.3)),
-                !r.structure_fallbacks().is_empty(),
-            );
-            if best.as_ref().is_none_or(|b| run.0 < b.0) {
+                fallback: !r.structure_fallbacks().is_empty(),
+            };
+            if best.as_ref().is_none_or(|b| run.total < b.total) {
                 best = Some(run);
             }
         }
-        if let Some((total, solve, it, obj, status, tf, (jnz, hnz), fallback)) = best {
+        if let Some(Run {
+            total,
+            solve,
+            it,
+            obj,
+            status,
+            tf,
+            nnz: (jnz, hnz),
+            fallback,
+        }) = best
+        {
             println!(
                 "{{\"intervals\": {n}, \"method\": \"{}\", \"iterations\": {it}, \"objective\": {obj:.12}, \"tf_s\": {tf:.9}, \"total_s\": {total:.6}, \"solve_s\": {solve:.6}, \"status\": \"{status}\", \"jac_nnz\": {jnz}, \"hess_nnz\": {hnz}, \"structure_fallback\": {fallback}}}",
                 method
