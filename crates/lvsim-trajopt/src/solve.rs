@@ -7,9 +7,11 @@
 //! (the model took a branch not seen at the guess: a table segment, a clamp, a `max`), the
 //! transcription ends the run with [`TranscriptionError::StructureChanged`]; the driver then
 //! rebuilds the same mesh with [`Sparsity::Dense`] and solves again from the same starting
-//! point and options. The message is kept in [`MeshPass::structure_fallback`], the aborted
-//! run's iterations and time are counted in the pass. The next pass (refined mesh) finds
-//! its structure again at its own initial guess (the previous solution).
+//! point and options. The message is kept in [`MeshPass::structure_fallback`] (and listed by
+//! [`OptimizationResult::structure_fallbacks`]), the aborted run's iterations and time are
+//! counted in the pass, and the progress observer sees the re-solve's iterations, numbered
+//! from 0 again, under the same pass number. The next pass (refined mesh) finds its structure
+//! again at its own initial guess (the previous solution).
 
 use std::time::Instant;
 

@@ -315,3 +315,64 @@ fn val_structure_change_after_the_guess_falls_back_to_the_dense_structure() {
         );
     }
 }
+
+/// The check itself: at a point on the branch not seen at the guess, the Jacobian evaluation
+/// fails with `StructureChanged` naming the row and the input, and from then on every
+/// callback fails and the iteration callback stops the solver.
+#[test]
+fn val_entry_outside_the_structure_ends_the_run_with_a_named_error() {
+    use lvsim_trajopt::nlp::IterationInfo;
+    use lvsim_trajopt::transcription::TranscriptionError;
+    let problem = switching_problem(Branch::Jacobian);
+    let mut tr = Transcription::new(&problem, Method::HermiteSimpson, &[Mesh::uniform(4)])
+        .expect("transcription");
+    let (n, m) = (tr.n_vars(), tr.n_cons());
+    let mut y = vec![0.0; n];
+    tr.initial_point(&mut y);
+    let mut jv = vec![0.0; tr.jacobian_structure().len()];
+    tr.jacobian_values(&y, &mut jv).expect("at the guess");
+    let info = IterationInfo {
+        iteration: 0,
+        objective: 0.0,
+        inf_pr: 0.0,
+        inf_du: 0.0,
+        mu: 0.1,
+        d_norm: 0.0,
+        alpha_pr: 0.0,
+        alpha_du: 0.0,
+        ls_trials: 0,
+        restoration: false,
+    };
+    assert!(tr.intermediate(&info));
+    // v = 1 m/s > C at every point. Layout (module doc of the transcription): per point the
+    // states (x, v) and the control, then t₀ and t_f; Hermite–Simpson on 4 intervals has 9
+    // points, all collocated.
+    let points = 9;
+    assert_eq!(n, points * 3 + 2);
+    let mut x = tr.unscaled(&y);
+    for j in 0..points {
+        x[j * 3 + 1] = 1.0;
+    }
+    // Scaled variables y = x / s, s = the unscaled unit vector.
+    let s = tr.unscaled(&vec![1.0; n]);
+    let y_bad: Vec<f64> = x.iter().zip(&s).map(|(a, s)| a / s).collect();
+    let err = tr
+        .jacobian_values(&y_bad, &mut jv)
+        .expect_err("outside the structure");
+    eprintln!("{err}");
+    match tr.structure_error() {
+        Some(TranscriptionError::StructureChanged {
+            phase, what, input, ..
+        }) => {
+            assert_eq!(phase, "double integrator");
+            assert!(what.contains("path constraint p"), "{what}");
+            assert_eq!(input, "state v_m_s");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The run is over: every callback fails, the iteration callback stops the solver.
+    let mut g = vec![0.0; m];
+    assert!(tr.constraints(&y, &mut g).is_err());
+    assert!(tr.objective(&y).is_err());
+    assert!(!tr.intermediate(&info));
+}
