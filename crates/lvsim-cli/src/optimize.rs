@@ -526,6 +526,8 @@ fn summary(
                 "max_collocation_error": p.max_error.iter().map(|e| finite(*e)).collect::<Vec<_>>(),
                 "setup_s": p.setup_s,
                 "solve_s": p.solve_s,
+                "derivative_structure": format!("{:?}", p.structure),
+                "structure_fallback": p.structure_fallback,
             })
         })
         .collect();
@@ -785,6 +787,9 @@ pub fn run(a: &OptimizeArgs) -> Result<(), OptimizeCmdError> {
         wall,
         finals.join(", ")
     );
+    for note in r.structure_fallbacks() {
+        eprintln!("lvsim optimize: derivative structure fallback: {note}");
+    }
     for (p, &deg) in r.parameters.iter().zip(&case.parameter_deg) {
         let (f, unit) = if deg {
             (180.0 / std::f64::consts::PI, " deg")

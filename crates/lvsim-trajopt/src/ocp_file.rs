@@ -10,6 +10,7 @@
 //! # refine_tolerance = 1e-7                  # mesh refinement on the relative collocation error
 //! # max_refinements = 6, max_intervals = 2000
 //! # tol = 1e-8, max_iter = 3000              # IPOPT
+//! # sparsity = "dense"                       # per-point derivative blocks: dense | tape
 //! # objective_scale = 1.0                    # default: |objective at the guess|
 //! # max_radius_m = 1.3e7, max_speed_m_s = 2e4  # box on the ECEF position / NED velocity states
 //!
@@ -190,6 +191,7 @@ struct ProblemSpec {
     max_intervals: Option<usize>,
     tol: Option<f64>,
     max_iter: Option<usize>,
+    sparsity: Option<String>,
     objective_scale: Option<f64>,
     max_radius_m: Option<f64>,
     max_speed_m_s: Option<f64>,
@@ -390,6 +392,17 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
     if let Some(t) = spec.problem.tol {
         c.positive("problem.tol", t);
     }
+    let structure = match spec.problem.sparsity.as_deref() {
+        None | Some("dense") => crate::transcription::Sparsity::Dense,
+        Some("tape") => crate::transcription::Sparsity::Tape,
+        Some(other) => {
+            c.push(
+                "problem.sparsity",
+                format!("unknown \"{other}\" (dense | tape)"),
+            );
+            crate::transcription::Sparsity::Dense
+        }
+    };
     if spec.phase.is_empty() {
         c.push("phase", "at least one phase");
     }
@@ -1352,7 +1365,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             mu_strategy: "monotone".into(),
             ..IpoptOptions::default()
         },
-        structure: crate::transcription::Sparsity::Tape,
+        structure,
     };
     let problem = Problem {
         name: spec.problem.name.clone(),

@@ -57,7 +57,7 @@ impl Default for OptimizeOptions {
                 mu_strategy: "monotone".into(),
                 ..IpoptOptions::default()
             },
-            structure: Sparsity::Tape,
+            structure: Sparsity::Dense,
         }
     }
 }

@@ -27,9 +27,10 @@
 //! **Structure.** Each point's blocks are dense over its local variables `[x, u, t₀, t_f]`,
 //! but many of their entries are structurally zero (a rate that does not depend on a state,
 //! a path function of the controls only): on Betts' shuttle 34 of the 70 Jacobian and 36 of
-//! the 100 Hessian entries of a point. IPOPT's factorization (MUMPS, most of a solve) scales
-//! with the non-zeros it is given, so by default ([`Sparsity::Tape`]) only the entries that
-//! can be non-zero are registered. When the transcription is built, the recording tape
+//! the 100 Hessian entries of a point. With [`Sparsity::Tape`] only the entries that can be
+//! non-zero are registered; the default, [`Sparsity::Dense`], registers the whole blocks,
+//! because MUMPS factorizes those faster here (measured below). When the transcription is
+//! built with `Tape`, the recording tape
 //! ([`crate::model::PointFunctions::structure`], [`crate::tape::PointStructure`]) gives at every
 //! collocated point of the starting point (the guess, clamped to the bounds) the inputs each
 //! output depends on, `J_r`, and the input pairs with a possibly non-zero second derivative of
@@ -59,8 +60,11 @@
 //! the rates through the ECEF position — CasADi's Betts equations give 16,414 and 6,184).
 //! Delta III in ECI states, 20 intervals per phase: Jacobian 34,814 → 23,710 (IPOPT 32,119 →
 //! 21,355), Hessian 12,312 both (its Lagrangian couples every input of a point). Iterations
-//! and optima are unchanged; MUMPS's time did not follow the non-zeros (within ±15 % either
-//! way, depending on the problem size: its fill depends on the ordering).
+//! and optima are unchanged; MUMPS's time did not follow the non-zeros: instructions of the
+//! whole solve (cachegrind, one thread, QAMD ordering) Tape ÷ Dense = 3.02 ÷ 2.78 G (shuttle
+//! N = 100), 11.6 ÷ 10.7 G (N = 400), 2.82 ÷ 2.71 G (Delta III) — the sparser pattern fills in
+//! more under the orderings tried (QAMD, AMD, AMF, METIS, auto). Hence the default
+//! [`Sparsity::Dense`]; `Tape` remains for models whose blocks are sparser.
 //!
 //! *Branches.* The structure is that of the branches taken at the guess points; the model
 //! may take another one later (a table segment, a clamp, a `max`). Every Jacobian and Hessian
@@ -213,9 +217,10 @@ pub enum Sparsity {
     /// Only the entries the recording tape finds structurally non-zero at some point of the
     /// initial guess ([`crate::model::PointFunctions::structure`], united over the points;
     /// see the module doc, "Structure"), checked at every evaluation.
-    #[default]
     Tape,
-    /// Every entry of each point's block over its local variables `[x, u, t₀, t_f]`.
+    /// Every entry of each point's block over its local variables `[x, u, t₀, t_f]` (the
+    /// default: on the benchmark problems MUMPS factorizes these faster, module doc).
+    #[default]
     Dense,
 }
 
@@ -668,7 +673,14 @@ impl<'p> Transcription<'p> {
         guesses: Option<&[crate::problem::Guess]>,
         parameters: Option<&[f64]>,
     ) -> Result<Self, TranscriptionError> {
-        Self::with_structure(problem, method, meshes, guesses, parameters, Sparsity::Tape)
+        Self::with_structure(
+            problem,
+            method,
+            meshes,
+            guesses,
+            parameters,
+            Sparsity::default(),
+        )
     }
 
     /// As [`Transcription::with_guesses`], with the given choice of derivative structure

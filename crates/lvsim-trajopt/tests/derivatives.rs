@@ -104,17 +104,26 @@ fn problem() -> Problem {
 const FD_TOL: f64 = 2e-6;
 
 fn check(method: Method) {
+    // On both structures: the default dense blocks and the tape's sparse ones.
+    for structure in [Sparsity::Dense, Sparsity::Tape] {
+        check_on(method, structure);
+    }
+}
+
+fn check_on(method: Method, structure: Sparsity) {
     let p = problem();
-    let mut tr = Transcription::new(
+    let mut tr = Transcription::with_structure(
         &p,
         method,
         &[Mesh {
             breaks: vec![0.0, 0.2, 0.5, 1.0],
         }],
+        None,
+        None,
+        structure,
     )
     .expect("transcription");
-    // The derivatives checked are those on the tape's (sparse) structure.
-    assert_eq!(tr.structure(), Sparsity::Tape);
+    assert_eq!(tr.structure(), structure);
     let n = tr.n_vars();
     let m = tr.n_cons();
     let mut y = vec![0.0; n];

@@ -56,8 +56,8 @@ fn val_shuttle_crossrange_hermite_simpson_n100() {
     assert_eq!(case.options.intervals, vec![100]);
     let r = optimize(&case.problem, &case.options, None).expect("optimize");
     assert!(r.status.is_success(), "{:?}", r.status);
-    // Solved on the tape's structure, which held at every iterate.
-    assert_eq!(r.passes[0].structure, Sparsity::Tape);
+    // Solved on the default (dense) structure, without a fallback.
+    assert_eq!(r.passes[0].structure, Sparsity::Dense);
     assert!(
         r.structure_fallbacks().is_empty(),
         "{:?}",
@@ -281,16 +281,29 @@ const FD_TOL: f64 = 1e-5;
 fn val_derivatives_match_central_differences_on_benchmark_problems() {
     for name in ["betts-shuttle-crossrange.toml", "delta-iii-ascent.toml"] {
         let case = load(name);
-        for method in [Method::HermiteSimpson, Method::Radau { degree: 3 }] {
+        // Every method on both structures (default dense blocks, the tape's sparse ones).
+        for (method, structure) in [
+            (Method::HermiteSimpson, Sparsity::Dense),
+            (Method::HermiteSimpson, Sparsity::Tape),
+            (Method::Radau { degree: 3 }, Sparsity::Dense),
+            (Method::Radau { degree: 3 }, Sparsity::Tape),
+        ] {
             let meshes: Vec<Mesh> = case
                 .problem
                 .phases
                 .iter()
                 .map(|_| Mesh::uniform(2))
                 .collect();
-            let mut tr = Transcription::new(&case.problem, method, &meshes).expect("transcription");
-            // The derivatives checked are those on the tape's (sparse) structure.
-            assert_eq!(tr.structure(), Sparsity::Tape);
+            let mut tr = Transcription::with_structure(
+                &case.problem,
+                method,
+                &meshes,
+                None,
+                None,
+                structure,
+            )
+            .expect("transcription");
+            assert_eq!(tr.structure(), structure);
             let (n, m) = (tr.n_vars(), tr.n_cons());
             let mut y = vec![0.0; n];
             tr.initial_point(&mut y);

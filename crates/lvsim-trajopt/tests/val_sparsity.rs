@@ -1,5 +1,5 @@
-//! The NLP's derivative structure from the recording tape ([`Sparsity::Tape`], the default)
-//! against the dense per-point blocks ([`Sparsity::Dense`]).
+//! The NLP's derivative structure from the recording tape ([`Sparsity::Tape`]) against the
+//! dense per-point blocks ([`Sparsity::Dense`], the default).
 //!
 //! * On both benchmark problems (Betts' shuttle, the Delta III ascent in ECI states), with
 //!   both transcriptions: the tape's structure is a subset of the dense one (strictly smaller
@@ -277,9 +277,9 @@ fn val_structure_change_after_the_guess_falls_back_to_the_dense_structure() {
             method: Method::HermiteSimpson,
             intervals: vec![10],
             refine_tolerance: None,
+            structure: Sparsity::Tape,
             ..OptimizeOptions::default()
         };
-        assert_eq!(opts.structure, Sparsity::Tape);
         let r = optimize(&problem, &opts, None).expect("optimize");
         assert!(r.status.is_success(), "{branch:?}: {:?}", r.status);
         let notes = r.structure_fallbacks();
@@ -324,8 +324,15 @@ fn val_entry_outside_the_structure_ends_the_run_with_a_named_error() {
     use lvsim_trajopt::nlp::IterationInfo;
     use lvsim_trajopt::transcription::TranscriptionError;
     let problem = switching_problem(Branch::Jacobian);
-    let mut tr = Transcription::new(&problem, Method::HermiteSimpson, &[Mesh::uniform(4)])
-        .expect("transcription");
+    let mut tr = Transcription::with_structure(
+        &problem,
+        Method::HermiteSimpson,
+        &[Mesh::uniform(4)],
+        None,
+        None,
+        Sparsity::Tape,
+    )
+    .expect("transcription");
     let (n, m) = (tr.n_vars(), tr.n_cons());
     let mut y = vec![0.0; n];
     tr.initial_point(&mut y);

@@ -3,10 +3,10 @@
 //! load + transcription + derivative structures + solve) and solve-only time (in IPOPT,
 //! including the derivative evaluations it calls), the NLP's Jacobian and Hessian non-zeros
 //! (`jac_nnz`, `hess_nnz`, last pass) and whether a pass fell back to the dense structure
-//! (`structure_fallback`). Best of `--repeat` runs. `--dense` builds the NLP with the dense
-//! per-point structure instead of the tape's.
+//! (`structure_fallback`). Best of `--repeat` runs. The NLP has the dense per-point structure
+//! (the default) or, with `--tape`, the tape's (`--dense` is accepted too).
 //!
-//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--dense] [--ipopt NAME=VALUE …] N [N …]`
+//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--dense|--tape] [--ipopt NAME=VALUE …] N [N …]`
 
 use std::path::Path;
 use std::time::Instant;
@@ -42,7 +42,7 @@ fn main() {
     let mut repeat = 3usize;
     let mut ns = Vec::new();
     let mut extra = Vec::new();
-    let mut structure = Sparsity::Tape;
+    let mut structure = Sparsity::Dense;
     let mut i = 1;
     while i < args.len() {
         match args[i].as_str() {
@@ -76,6 +76,7 @@ fn main() {
                 extra.push((k.to_string(), value));
             }
             "--dense" => structure = Sparsity::Dense,
+            "--tape" => structure = Sparsity::Tape,
             "--repeat" => {
                 i += 1;
                 repeat = args.get(i).and_then(|s| s.parse().ok()).unwrap_or(3);
