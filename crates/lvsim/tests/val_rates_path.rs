@@ -108,3 +108,22 @@ fn val_rates_path_without_air_keeps_the_atmosphere_range_check() {
     assert_eq!(full, lean);
     assert!(full.contains("us76"), "{full}");
 }
+
+/// The point-mass model's mass and CG (`BodyConfig::mass_and_cg`, no inertia) are bitwise
+/// those of the full mass properties, on every phase body of the multi-stage examples and
+/// across the burning tank's propellant range.
+#[test]
+fn val_mass_and_cg_bitwise_equal_to_mass_properties() {
+    for name in ["two-stage-to-orbit.toml", "winged-cone-glide.toml"] {
+        let m = case(name);
+        for ph in &m.phases {
+            for f in [0.0, 1e-3, 0.25, 0.5, 1.0] {
+                let m_prop: f64 = 1.0e5 * f;
+                let full = ph.body.mass_properties(m_prop).unwrap();
+                let (mass, cg) = ph.body.mass_and_cg(m_prop).unwrap();
+                assert_eq!(mass.to_bits(), full.mass_kg.to_bits(), "{name} {}", ph.name);
+                assert_eq!(cg.raw(), full.cg_b.raw(), "{name} {}", ph.name);
+            }
+        }
+    }
+}

@@ -484,6 +484,67 @@ impl BodyConfig {
         }
         Ok(MassProperties::composite(&parts[..n])?)
     }
+
+    /// The mass (kg) and CG (m, in B) of [`BodyConfig::mass_properties`], bitwise (the same
+    /// parts summed in the same order as `MassProperties::composite`), without the inertia:
+    /// what the point-mass model needs, without building the parts' inertia tensors (on
+    /// dual numbers the parts array alone is kilobytes per evaluation).
+    pub fn mass_and_cg<S: Scalar>(&self, m_prop: S) -> Result<(S, Vec3<Body, S>), DynamicsError> {
+        if let [st] = self.stages.as_slice() {
+            let loaded = st.tanks.iter().enumerate().any(|(ti, _)| {
+                self.burning == Some((0, ti))
+                    || self
+                        .loads_kg
+                        .first()
+                        .and_then(|l| l.get(ti))
+                        .is_none_or(|m| *m > 0.0)
+            });
+            if !loaded {
+                return Ok((S::c(st.dry.mass_kg), st.dry.cg_b.lift()));
+            }
+        }
+        let mut n = 0;
+        let mut m = S::c(0.0);
+        let mut moment = Vec3::<Body, S>::zeros();
+        for (si, st) in self.stages.iter().enumerate() {
+            if n == MAX_MASS_PARTS {
+                return Err(DynamicsError::TooManyParts);
+            }
+            let dry_m = S::c(st.dry.mass_kg);
+            m += dry_m;
+            moment += st.dry.cg_b.lift::<S>() * dry_m;
+            n += 1;
+            for (ti, t) in st.tanks.iter().enumerate() {
+                let mt = if self.burning == Some((si, ti)) {
+                    m_prop
+                } else {
+                    S::c(
+                        self.loads_kg
+                            .get(si)
+                            .and_then(|l| l.get(ti))
+                            .copied()
+                            .ok_or(DynamicsError::MissingLoad {
+                                stage: si,
+                                tank: ti,
+                            })?,
+                    )
+                };
+                if mt.value() > 0.0 {
+                    if n == MAX_MASS_PARTS {
+                        return Err(DynamicsError::TooManyParts);
+                    }
+                    let p = t.tank.propellant(mt);
+                    m += p.mass_kg;
+                    moment += p.cg_b * p.mass_kg;
+                    n += 1;
+                }
+            }
+        }
+        if n == 0 {
+            return Err(crate::vehicle::mass::MassError::Empty.into());
+        }
+        Ok((m, moment * m.recip()))
+    }
 }
 
 fn lift_props<S: Scalar>(p: &MassProperties<f64>) -> MassProperties<S> {
@@ -500,7 +561,7 @@ fn lift_props<S: Scalar>(p: &MassProperties<f64>) -> MassProperties<S> {
 /// angles, Mach and dynamic pressure.
 #[allow(clippy::type_complexity)]
 #[inline(always)]
-fn forces<S: Scalar, const OUT: bool>(
+fn forces<S: Scalar, const OUT: bool, const INERTIA: bool>(
     s: &crate::env::environment::EnvironmentSample<S>,
     body: &BodyConfig,
     v_n: &Vec3<Ned, S>,
@@ -539,7 +600,20 @@ fn forces<S: Scalar, const OUT: bool>(
         },
         Attitude::State(t) => *t,
     };
-    let props = body.mass_properties(m_prop)?;
+    // The point-mass model needs no inertia (`INERTIA = false`): mass and CG only, and an
+    // inertia of NaN in the returned properties.
+    let props = if INERTIA {
+        body.mass_properties(m_prop)?
+    } else {
+        let (mass_kg, cg_b) = body.mass_and_cg(m_prop)?;
+        MassProperties {
+            mass_kg,
+            cg_b,
+            inertia_cg: crate::vehicle::mass::InertiaTensor(nalgebra::Matrix3::from_element(S::c(
+                f64::NAN,
+            ))),
+        }
+    };
     let has_aero = body
         .aero_stage
         .and_then(|k| body.stages.get(k))
@@ -821,7 +895,7 @@ impl ThreeDof {
                 .evaluate_for_rates(t, &r_e, None, &controls.gust_n, self.body.needs_air())?
         };
         let t_ne = s.t_ne;
-        let (ev, _, _, _) = forces::<S, OUT>(
+        let (ev, _, _, _) = forces::<S, OUT, false>(
             &s,
             &self.body,
             &v_n,
@@ -1331,7 +1405,7 @@ impl SixDof {
         };
         let fr = frame_rates(&self.env, &s.fix, &v_n);
         let w_be = w_bi - t_bn * fr.w_ei;
-        let (ev, props, moment_b, m_jet) = forces::<S, false>(
+        let (ev, props, moment_b, m_jet) = forces::<S, false, true>(
             &s,
             &self.body,
             &v_n,
@@ -1396,7 +1470,7 @@ impl SixDof {
         // Earth rate in B, for the air-relative body rates used by damping derivatives.
         let w_ei_b = t_bn * fr.w_ei;
         let w_be = w_bi - w_ei_b;
-        let (mut ev, mut props, mut moment_b, mut m_jet) = forces::<S, OUT>(
+        let (mut ev, mut props, mut moment_b, mut m_jet) = forces::<S, OUT, true>(
             &s,
             &self.body,
             &v_n,
@@ -1457,7 +1531,7 @@ impl SixDof {
                 .clamped(-lim_y, lim_y);
             let mut steered = *controls;
             steered.gimbal = [dp, dy];
-            (ev, props, moment_b, m_jet) = forces::<S, OUT>(
+            (ev, props, moment_b, m_jet) = forces::<S, OUT, true>(
                 &s,
                 &self.body,
                 &v_n,
