@@ -2,7 +2,7 @@
 //! (flight-path states, α and bank controls: n_z = 10): values, Jacobian (forward duals, and
 //! through the tape), the reference Hessian (full Dual2 pass over all inputs), the Hessian
 //! over the active inputs only (the transcription's path: packed Dual2, and the tape), both
-//! over all inputs, and the tape's structural sparsity.
+//! over all inputs, and the tape's structural sparsity; and the same on the Delta III ascent.
 
 #![allow(clippy::unwrap_used, clippy::panic)] // benchmark set-up may unwrap
 
@@ -104,6 +104,71 @@ fn bench(c: &mut Criterion) {
     });
     grp.bench_function("structure", |b| {
         b.iter(|| m.structure(black_box(&z)).unwrap())
+    });
+    grp.finish();
+    delta3(c);
+}
+
+/// The Delta III ascent (ECI states, thrust-axis controls, first phase: n_z = 11): values,
+/// the dual and the tape Jacobian, the tape Hessian over the active inputs.
+fn delta3(c: &mut Criterion) {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/trajopt/delta-iii-ascent-eci.toml");
+    let case = lvsim_trajopt::ocp_file::load_problem(&file).unwrap_or_else(|e| panic!("{e}"));
+    let phase = &case.problem.phases[0];
+    let m = &phase.model;
+    let d = m.dims();
+    let g = &phase.guess;
+    let point = |i: usize| {
+        let mut z = g.states[i].clone();
+        z.extend(&g.controls[i]);
+        z.push(g.time_s[i]);
+        z
+    };
+    let mut out = vec![0.0; d.nout()];
+    let mut jac = vec![0.0; d.nout() * d.nz()];
+    let mut active = InputMask::empty();
+    for i in 0..g.time_s.len() {
+        m.jacobian(&point(i), &mut out, &mut jac).unwrap();
+        active.widen_from_jacobian(d, &jac);
+    }
+    let z = point(g.time_s.len() / 2);
+    eprintln!(
+        "delta3: n_z = {}, active inputs = {}, tape: {} nodes",
+        d.nz(),
+        active.count(),
+        m.structure(&z).unwrap().tape_nodes
+    );
+    let w_f = vec![0.3; d.nx];
+    let w_p = vec![0.1; d.np];
+    let mut phi = 0.0;
+    let mut gp = vec![0.0; d.nz()];
+    let mut h = vec![0.0; d.nz() * d.nz()];
+    let mut grp = c.benchmark_group("delta3_point");
+    grp.bench_function("values", |b| {
+        b.iter(|| m.values(black_box(&z), &mut out).unwrap())
+    });
+    grp.bench_function("jacobian", |b| {
+        b.iter(|| m.jacobian(black_box(&z), &mut out, &mut jac).unwrap())
+    });
+    grp.bench_function("jacobian_tape", |b| {
+        b.iter(|| m.jacobian_tape(black_box(&z), &mut out, &mut jac).unwrap())
+    });
+    grp.bench_function("hessian_active", |b| {
+        b.iter(|| {
+            m.hessian_active(
+                active,
+                black_box(&z),
+                900.0,
+                &w_f,
+                0.0,
+                &w_p,
+                &mut phi,
+                &mut gp,
+                &mut h,
+            )
+            .unwrap()
+        })
     });
     grp.finish();
 }

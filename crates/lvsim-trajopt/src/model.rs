@@ -211,9 +211,9 @@ pub trait PointFunctions: Send + Sync {
         hess: &mut [f64],
     ) -> Result<(), ModelError>;
     /// As [`PointFunctions::jacobian`], through the recording tape ([`crate::tape`]) instead
-    /// of forward dual vectors: the same result to round-off and slightly slower on the
-    /// shuttle model (4.3 µs against 4.0 µs per point), so [`PointFunctions::jacobian`]
-    /// keeps the duals.
+    /// of forward dual vectors: the same result to round-off. The transcription's Jacobian:
+    /// per point 8.9 µs against the duals' 19.0 µs on the Delta III model, 4.3 against 4.0 µs
+    /// on the shuttle's (`cargo bench -p lvsim-trajopt --bench point`).
     fn jacobian_tape(&self, z: &[f64], out: &mut [f64], jac: &mut [f64]) -> Result<(), ModelError>;
     /// Structural sparsity at `z` (see [`crate::tape::PointStructure`]): the inputs each
     /// output depends on and the Hessian entries that can be non-zero, for the branches the

@@ -1470,7 +1470,10 @@ impl<'p> Transcription<'p> {
                 let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
                 let t = point_inputs(ph, j, x, &mut z);
                 match jac {
-                    Some(jac) => model.jacobian(&z[..nz], out, jac),
+                    // The tape, not the forward duals: 8.9 against 19.0 µs per Delta III point
+                    // (the duals' wide values make the model's struct moves costly), 4.3
+                    // against 4.0 µs per shuttle point (`cargo bench --bench point`).
+                    Some(jac) => model.jacobian_tape(&z[..nz], out, jac),
                     None => model.values(&z[..nz], out),
                 }
                 .map_err(|e| (t, e))
