@@ -11,6 +11,7 @@
 //! # max_refinements = 6, max_intervals = 2000
 //! # tol = 1e-8, max_iter = 3000              # IPOPT
 //! # sparsity = "dense"                       # per-point derivative blocks: dense | tape
+//! # parallel = false                         # evaluate the points on rayon's pool
 //! # objective_scale = 1.0                    # default: |objective at the guess|
 //! # max_radius_m = 1.3e7, max_speed_m_s = 2e4  # box on the ECEF position / NED velocity states
 //!
@@ -192,6 +193,7 @@ struct ProblemSpec {
     tol: Option<f64>,
     max_iter: Option<usize>,
     sparsity: Option<String>,
+    parallel: Option<bool>,
     objective_scale: Option<f64>,
     max_radius_m: Option<f64>,
     max_speed_m_s: Option<f64>,
@@ -1366,6 +1368,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             ..IpoptOptions::default()
         },
         structure,
+        parallel: spec.problem.parallel.unwrap_or(false),
     };
     let problem = Problem {
         name: spec.problem.name.clone(),

@@ -40,6 +40,13 @@ pub struct OptimizeOptions {
     pub ipopt: IpoptOptions,
     /// Derivative structure of the NLP (see the module doc, "Structure fallback").
     pub structure: Sparsity,
+    /// Evaluate the collocation points in parallel on rayon's global pool (default `false`).
+    /// On the 2-core benchmark machine the serial evaluation is faster at every benchmark
+    /// size: best of 5, three rounds, serial ÷ parallel total time — Delta III HS 20 0.21 ÷
+    /// 0.22–0.28 s, shuttle HS 100 0.24 ÷ 0.29–0.38 s, HS 400 0.98–1.02 ÷ 1.08–1.26 s (the
+    /// hand-over to the pool at every callback costs ~11,000 context switches per Delta III
+    /// solve, and IPOPT's linear algebra between the callbacks is serial anyway).
+    pub parallel: bool,
 }
 
 impl Default for OptimizeOptions {
@@ -58,6 +65,7 @@ impl Default for OptimizeOptions {
                 ..IpoptOptions::default()
             },
             structure: Sparsity::Dense,
+            parallel: false,
         }
     }
 }
@@ -222,6 +230,7 @@ pub fn optimize(
                 });
                 tr.on_iteration = Some(cb);
             }
+            tr.parallel = options.parallel;
             setup_s += t0.elapsed().as_secs_f64();
             let sol = solve(&mut tr, &ipopt, None)?;
             tr.on_iteration = None;

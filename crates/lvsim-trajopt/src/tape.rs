@@ -47,7 +47,7 @@
 //! structural sparsity below. The nightly `std::autodiff` (Enzyme) is not available on
 //! stable Rust.
 //!
-//! **Threads.** Each thread has its own tape (rayon evaluates points in parallel) and its own
+//! **Threads.** Each thread has its own tape (with `Transcription::parallel`, rayon evaluates points in parallel) and its own
 //! sweep buffers; both keep their allocation between evaluations. A recording truncates the
 //! tape back to where it started when it ends (also on an error or a panic of the model), so
 //! a point's tape never sees another point's nodes.

@@ -431,6 +431,9 @@ pub struct Transcription<'p> {
     hbuf: Vec<Vec<f64>>,
     /// Observer of solver iterations.
     pub on_iteration: Option<IterationHook<'p>>,
+    /// Evaluate the collocation points on rayon's thread pool (default `false`: on the calling
+    /// thread; see [`crate::solve::OptimizeOptions::parallel`]).
+    pub parallel: bool,
     /// Number of model evaluations per kind (values, Jacobians, Hessians), for benchmarks.
     pub evaluations: [usize; 3],
     /// The structure choice this transcription was built with.
@@ -1379,6 +1382,7 @@ impl<'p> Transcription<'p> {
             active: vec![InputMask::empty(); problem.phases.len()],
             hbuf,
             on_iteration: None,
+            parallel: false,
             evaluations: [0; 3],
             structure,
             structure_error: None,
@@ -1452,9 +1456,10 @@ impl<'p> Transcription<'p> {
 
     /// Evaluates the model at every collocated point (values, or values and Jacobians).
     ///
-    /// The points are independent, so they are evaluated in parallel (rayon's pool, sized
-    /// by `RAYON_NUM_THREADS` or the number of cores); the first failing point in point
-    /// order is reported, whatever the scheduling.
+    /// The points are independent: with [`Transcription::parallel`] they are evaluated on
+    /// rayon's pool (sized by `RAYON_NUM_THREADS` or the number of cores), otherwise on the
+    /// calling thread; the first failing point in point order is reported, whatever the
+    /// scheduling.
     fn eval_points(&mut self, x: &[f64], with_jac: bool) -> Result<(), TranscriptionError> {
         use rayon::prelude::*;
         for pi in 0..self.phases.len() {
@@ -1485,13 +1490,13 @@ impl<'p> Transcription<'p> {
                 out.par_chunks_mut(no)
                     .zip(jac.par_chunks_mut(no * nz))
                     .enumerate()
-                    .with_min_len(PAR_MIN_POINTS)
+                    .with_min_len(par_min_points(npts, self.parallel))
                     .filter_map(|(j, (o, jc))| one(j, o, Some(jc)).err().map(|e| (j, e)))
                     .min_by_key(|(j, _)| *j)
             } else {
                 out.par_chunks_mut(no)
                     .enumerate()
-                    .with_min_len(PAR_MIN_POINTS)
+                    .with_min_len(par_min_points(npts, self.parallel))
                     .filter_map(|(j, o)| one(j, o, None).err().map(|e| (j, e)))
                     .min_by_key(|(j, _)| *j)
             };
@@ -1525,9 +1530,18 @@ fn hess_stride(d: Dims) -> usize {
     d.nz() * d.nz() + d.nz() + 1
 }
 
-/// Fewest points per parallel task (a Jacobian costs a few µs, a Hessian tens of µs; rayon's
-/// per-task overhead is ~1 µs).
-const PAR_MIN_POINTS: usize = 4;
+/// Fewest points per parallel task. Serial (`parallel = false`): all of them, so rayon does
+/// not split and runs the whole iteration on the calling thread (no hand-over to the pool).
+/// Parallel: about two tasks per thread (every further task is a steal between threads, and a
+/// waking thread a context switch), at least 4 points.
+fn par_min_points(points: usize, parallel: bool) -> usize {
+    if !parallel {
+        return points.max(1);
+    }
+    points
+        .div_ceil(2 * rayon::current_num_threads().max(1))
+        .max(4)
+}
 
 /// Inputs `z = [x, u, t]` of point `j` of a phase from the NLP variables `x`; returns `t`.
 fn point_inputs(ph: &PhaseLayout, j: usize, x: &[f64], z: &mut [f64]) -> f64 {
@@ -2096,6 +2110,7 @@ impl Nlp for Transcription<'_> {
                 let nx = self.phases[pi].dims.nx;
                 wf[pi][dp.point * nx + dp.comp] += dp.coef * lam[dp.row];
             }
+            let parallel = self.parallel;
             for (pi, ph) in self.phases.iter().enumerate() {
                 use rayon::prelude::*;
                 let d = ph.dims;
@@ -2106,12 +2121,13 @@ impl Nlp for Transcription<'_> {
                 let model = &*self.problem.phases[pi].model;
                 let active = self.active[pi];
                 let wf_phase = &wf[pi];
-                // Per point, in parallel: [Hessian nz×nz, ∇φ_T nz, flag] (flag 1 = computed).
+                // Per point (in parallel if asked): [Hessian nz×nz, ∇φ_T nz, flag] (flag 1 =
+                // computed).
                 let buf = &mut self.hbuf[pi][..ph.points.len() * stride];
                 let first_error = buf
                     .par_chunks_mut(stride)
                     .enumerate()
-                    .with_min_len(PAR_MIN_POINTS)
+                    .with_min_len(par_min_points(ph.points.len(), parallel))
                     .filter_map(|(j, slot)| {
                         let r: Result<(), EvalError> = (|| {
                             let p = &ph.points[j];

@@ -4,9 +4,10 @@
 //! including the derivative evaluations it calls), the NLP's Jacobian and Hessian non-zeros
 //! (`jac_nnz`, `hess_nnz`, last pass) and whether a pass fell back to the dense structure
 //! (`structure_fallback`). Best of `--repeat` runs. The NLP has the dense per-point structure
-//! (the default) or, with `--tape`, the tape's (`--dense` is accepted too).
+//! (the default) or, with `--tape`, the tape's (`--dense` is accepted too); `--parallel` /
+//! `--serial` override the problem file's point evaluation (default serial).
 //!
-//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--dense|--tape] [--ipopt NAME=VALUE …] N [N …]`
+//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--dense|--tape] [--parallel|--serial] [--ipopt NAME=VALUE …] N [N …]`
 
 use std::path::Path;
 use std::time::Instant;
@@ -43,6 +44,7 @@ fn main() {
     let mut ns = Vec::new();
     let mut extra = Vec::new();
     let mut structure = Sparsity::Dense;
+    let mut parallel = None;
     let mut i = 1;
     while i < args.len() {
         match args[i].as_str() {
@@ -77,6 +79,8 @@ fn main() {
             }
             "--dense" => structure = Sparsity::Dense,
             "--tape" => structure = Sparsity::Tape,
+            "--parallel" => parallel = Some(true),
+            "--serial" => parallel = Some(false),
             "--repeat" => {
                 i += 1;
                 repeat = args.get(i).and_then(|s| s.parse().ok()).unwrap_or(3);
@@ -110,6 +114,9 @@ fn main() {
             opts.refine_tolerance = None;
             opts.ipopt.extra.extend(extra.iter().cloned());
             opts.structure = structure;
+            if let Some(p) = parallel {
+                opts.parallel = p;
+            }
             let r = match optimize(&case.problem, &opts, None) {
                 Ok(r) => r,
                 Err(e) => {
