@@ -12,14 +12,16 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use lvsim_trajopt::model::InputMask;
 
-fn bench(c: &mut Criterion) {
+/// A problem file's first phase, the point `z = [x, u, t]` in the middle of its guess, and the
+/// active inputs over all guess points (as the transcription finds them).
+fn setup(name: &str) -> (lvsim_trajopt::ocp_file::OcpCase, Vec<f64>, InputMask) {
     let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/trajopt/betts-shuttle-crossrange.toml");
+        .join("../../examples/trajopt")
+        .join(name);
     let case = lvsim_trajopt::ocp_file::load_problem(&file).unwrap_or_else(|e| panic!("{e}"));
     let phase = &case.problem.phases[0];
-    let m = &phase.model;
+    let (m, g) = (&phase.model, &phase.guess);
     let d = m.dims();
-    let g = &phase.guess;
     let point = |i: usize| {
         let mut z = g.states[i].clone();
         z.extend(&g.controls[i]);
@@ -28,15 +30,27 @@ fn bench(c: &mut Criterion) {
     };
     let mut out = vec![0.0; d.nout()];
     let mut jac = vec![0.0; d.nout() * d.nz()];
-    // Active inputs over all guess points, as the transcription finds them.
     let mut active = InputMask::empty();
     for i in 0..g.time_s.len() {
         m.jacobian(&point(i), &mut out, &mut jac).unwrap();
         active.widen_from_jacobian(d, &jac);
     }
-    eprintln!("n_z = {}, active inputs = {}", d.nz(), active.count());
     let z = point(g.time_s.len() / 2);
-    eprintln!("tape: {} nodes", m.structure(&z).unwrap().tape_nodes);
+    eprintln!(
+        "{name}: n_z = {}, active inputs = {}, tape: {} nodes",
+        d.nz(),
+        active.count(),
+        m.structure(&z).unwrap().tape_nodes
+    );
+    (case, z, active)
+}
+
+fn bench(c: &mut Criterion) {
+    let (case, z, active) = setup("betts-shuttle-crossrange.toml");
+    let m = &case.problem.phases[0].model;
+    let d = m.dims();
+    let mut out = vec![0.0; d.nout()];
+    let mut jac = vec![0.0; d.nout() * d.nz()];
     let w_f = vec![0.3; d.nx];
     let w_p = vec![0.1; d.np];
     let mut phi = 0.0;
@@ -112,33 +126,11 @@ fn bench(c: &mut Criterion) {
 /// The Delta III ascent (ECI states, thrust-axis controls, first phase: n_z = 11): values,
 /// the dual and the tape Jacobian, the tape Hessian over the active inputs.
 fn delta3(c: &mut Criterion) {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/trajopt/delta-iii-ascent-eci.toml");
-    let case = lvsim_trajopt::ocp_file::load_problem(&file).unwrap_or_else(|e| panic!("{e}"));
-    let phase = &case.problem.phases[0];
-    let m = &phase.model;
+    let (case, z, active) = setup("delta-iii-ascent-eci.toml");
+    let m = &case.problem.phases[0].model;
     let d = m.dims();
-    let g = &phase.guess;
-    let point = |i: usize| {
-        let mut z = g.states[i].clone();
-        z.extend(&g.controls[i]);
-        z.push(g.time_s[i]);
-        z
-    };
     let mut out = vec![0.0; d.nout()];
     let mut jac = vec![0.0; d.nout() * d.nz()];
-    let mut active = InputMask::empty();
-    for i in 0..g.time_s.len() {
-        m.jacobian(&point(i), &mut out, &mut jac).unwrap();
-        active.widen_from_jacobian(d, &jac);
-    }
-    let z = point(g.time_s.len() / 2);
-    eprintln!(
-        "delta3: n_z = {}, active inputs = {}, tape: {} nodes",
-        d.nz(),
-        active.count(),
-        m.structure(&z).unwrap().tape_nodes
-    );
     let w_f = vec![0.3; d.nx];
     let w_p = vec![0.1; d.np];
     let mut phi = 0.0;

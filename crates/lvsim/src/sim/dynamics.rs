@@ -428,6 +428,39 @@ impl BodyConfig {
         }
     }
 
+    /// The dry structure of a body that is one stage without loaded tanks (a brick, a ball, a
+    /// coasting stage), whose mass properties are its own.
+    fn lone_dry_structure(&self) -> Option<&MassProperties<f64>> {
+        let [st] = self.stages.as_slice() else {
+            return None;
+        };
+        let loaded = st.tanks.iter().enumerate().any(|(ti, _)| {
+            self.burning == Some((0, ti))
+                || self
+                    .loads_kg
+                    .first()
+                    .and_then(|l| l.get(ti))
+                    .is_none_or(|m| *m > 0.0)
+        });
+        (!loaded).then_some(&st.dry)
+    }
+
+    /// Propellant of tank `ti` of stage `si`: `m_prop` for the burning tank, else its load.
+    fn tank_load<S: Scalar>(&self, si: usize, ti: usize, m_prop: S) -> Result<S, DynamicsError> {
+        if self.burning == Some((si, ti)) {
+            return Ok(m_prop);
+        }
+        self.loads_kg
+            .get(si)
+            .and_then(|l| l.get(ti))
+            .copied()
+            .map(S::c)
+            .ok_or(DynamicsError::MissingLoad {
+                stage: si,
+                tank: ti,
+            })
+    }
+
     /// Mass properties at burning-tank propellant `m_prop` (kg).
     pub fn mass_properties<S: Scalar>(
         &self,
@@ -435,18 +468,8 @@ impl BodyConfig {
     ) -> Result<MassProperties<S>, DynamicsError> {
         // A single dry structure without loaded tanks (a brick, a ball, a coasting stage):
         // its own properties, without composing (equal to the composite up to round-off).
-        if let [st] = self.stages.as_slice() {
-            let loaded = st.tanks.iter().enumerate().any(|(ti, _)| {
-                self.burning == Some((0, ti))
-                    || self
-                        .loads_kg
-                        .first()
-                        .and_then(|l| l.get(ti))
-                        .is_none_or(|m| *m > 0.0)
-            });
-            if !loaded {
-                return Ok(lift_props(&st.dry));
-            }
+        if let Some(dry) = self.lone_dry_structure() {
+            return Ok(lift_props(dry));
         }
         // Allocation-free: parts on the stack (dry structures and loaded tanks).
         let mut parts: [MassProperties<S>; MAX_MASS_PARTS] =
@@ -459,20 +482,7 @@ impl BodyConfig {
             parts[n] = lift_props(&st.dry);
             n += 1;
             for (ti, t) in st.tanks.iter().enumerate() {
-                let m = if self.burning == Some((si, ti)) {
-                    m_prop
-                } else {
-                    S::c(
-                        self.loads_kg
-                            .get(si)
-                            .and_then(|l| l.get(ti))
-                            .copied()
-                            .ok_or(DynamicsError::MissingLoad {
-                                stage: si,
-                                tank: ti,
-                            })?,
-                    )
-                };
+                let m = self.tank_load(si, ti, m_prop)?;
                 if m.value() > 0.0 {
                     if n == MAX_MASS_PARTS {
                         return Err(DynamicsError::TooManyParts);
@@ -490,18 +500,8 @@ impl BodyConfig {
     /// what the point-mass model needs, without building the parts' inertia tensors (on
     /// dual numbers the parts array alone is kilobytes per evaluation).
     pub fn mass_and_cg<S: Scalar>(&self, m_prop: S) -> Result<(S, Vec3<Body, S>), DynamicsError> {
-        if let [st] = self.stages.as_slice() {
-            let loaded = st.tanks.iter().enumerate().any(|(ti, _)| {
-                self.burning == Some((0, ti))
-                    || self
-                        .loads_kg
-                        .first()
-                        .and_then(|l| l.get(ti))
-                        .is_none_or(|m| *m > 0.0)
-            });
-            if !loaded {
-                return Ok((S::c(st.dry.mass_kg), st.dry.cg_b.lift()));
-            }
+        if let Some(dry) = self.lone_dry_structure() {
+            return Ok((S::c(dry.mass_kg), dry.cg_b.lift()));
         }
         let mut n = 0;
         let mut m = S::c(0.0);
@@ -515,20 +515,7 @@ impl BodyConfig {
             moment += st.dry.cg_b.lift::<S>() * dry_m;
             n += 1;
             for (ti, t) in st.tanks.iter().enumerate() {
-                let mt = if self.burning == Some((si, ti)) {
-                    m_prop
-                } else {
-                    S::c(
-                        self.loads_kg
-                            .get(si)
-                            .and_then(|l| l.get(ti))
-                            .copied()
-                            .ok_or(DynamicsError::MissingLoad {
-                                stage: si,
-                                tank: ti,
-                            })?,
-                    )
-                };
+                let mt = self.tank_load(si, ti, m_prop)?;
                 if mt.value() > 0.0 {
                     if n == MAX_MASS_PARTS {
                         return Err(DynamicsError::TooManyParts);
