@@ -181,8 +181,19 @@ impl Ad {
             }
         }
     }
+    /// `self · f` for a constant `f`. Multiplying by an exact 0 gives a constant (the value
+    /// `self.v · 0`, so a NaN or an infinity stays one, and the sign of zero is IEEE's): its
+    /// derivative is identically zero, so the dependency is structurally absent, not only
+    /// zero at this point — the model code's `e² sin²λ` on a sphere (e² = 0) or the `sin φ`
+    /// of a longitude held constant. By an exact 1 it is the same node (`x · 1 = x` bitwise).
     #[inline]
     fn scaled(self, f: f64) -> Self {
+        if f == 0.0 {
+            return Self::cst(self.v * f);
+        }
+        if f == 1.0 {
+            return self;
+        }
         self.unary(self.v * f, f, 0.0, false)
     }
     #[inline]
@@ -206,7 +217,11 @@ impl Ad {
     #[inline]
     fn mul_impl(self, o: Self) -> Self {
         let (a, b) = (self.v, o.v);
-        self.binary(o, a * b, b, a, [0.0, 1.0, 0.0], NL_AB)
+        match (self.i == NONE, o.i == NONE) {
+            (false, true) => self.scaled(b),
+            (true, false) => o.scaled(a),
+            _ => self.binary(o, a * b, b, a, [0.0, 1.0, 0.0], NL_AB),
+        }
     }
     #[inline]
     fn div_impl(self, o: Self) -> Self {

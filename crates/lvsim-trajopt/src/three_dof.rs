@@ -273,7 +273,10 @@ pub enum StateForm {
     /// speed, γ = ±90° and the poles. Rates: the geodetic position rates of `v_N`
     /// (`kinematics::position::geodetic_rates`) and `V̇ = v·v̇/V`,
     /// `γ̇ = (v_d ḣ − v̇_d h)/V²`, `χ̇ = (v_n v̇_e − v_e v̇_n)/h²` with h = √(v_n² + v_e²) —
-    /// the derivatives of `FlightPathAngles::from_v_ned` along the model's `v̇_N`.
+    /// the derivatives of `FlightPathAngles::from_v_ned` along the model's `v̇_N`. In an
+    /// environment symmetric about the polar axis the model is evaluated at longitude 0
+    /// ([`ThreeDofPhase::longitude_symmetric`]): on Betts' shuttle this takes the recording
+    /// of a point from 422 to 285 nodes and the longitude out of every derivative.
     FlightPath,
     /// `[r_I, v_I, m_prop]`: position and inertial velocity resolved in the environment's
     /// Earth-centred inertial frame (m, m/s) — the frame of the `thrust_axis_*_eci` controls
@@ -488,6 +491,28 @@ impl ThreeDofPhase {
             });
         }
         c
+    }
+
+    /// Whether [`PhaseModel::eval`] evaluates the model at longitude 0 instead of the state's
+    /// longitude: in the flight-path form, when the environment is symmetric about the polar
+    /// axis ([`lvsim::env::environment::Environment::longitude_symmetric`]), no control is
+    /// an inertial direction (`thrust_axis_*_eci`) and no path quantity or integrand reads
+    /// the absolute longitude (longitude, RAAN). The rates are then those at the true
+    /// longitude up to round-off (the longitude rate itself depends on latitude, altitude and
+    /// velocity only), and the longitude column drops out of the Jacobian and Hessian
+    /// structure — on a round Earth most of the general model's coupling through the ECEF
+    /// position (see [`StateForm::FlightPath`]).
+    pub fn longitude_symmetric(&self) -> bool {
+        let absolute = |q: &Quantity| matches!(q, Quantity::Longitude | Quantity::Raan);
+        self.form == StateForm::FlightPath
+            && self.model.env.longitude_symmetric()
+            && self.fixed.thrust_axis_i.is_none()
+            && !self
+                .controls
+                .iter()
+                .any(|c| matches!(c, ControlVar::ThrustAxis(_)))
+            && !self.path.iter().any(absolute)
+            && !self.integrand.as_ref().is_some_and(absolute)
     }
 
     /// A path quantity at `(t, xm, u)` (`xm` the simulator's state): [`quantity`], plus the
@@ -719,6 +744,15 @@ impl PhaseModel for ThreeDofPhase {
             StateForm::Eci => {
                 let (xm, pos, v_e) = eci_model_state(&self.model, t, x);
                 (xm, Some((pos, v_e)))
+            }
+            StateForm::FlightPath if self.longitude_symmetric() => {
+                // Evaluated at longitude 0 (a constant): the same rates by symmetry, without
+                // a longitude dependence for the derivatives to carry.
+                let xl = [x[0], S::c(0.0), x[2], x[3], x[4], x[5], x[6]];
+                (
+                    model_state(&self.model, StateForm::FlightPath, t, &xl),
+                    None,
+                )
             }
             form => (model_state(&self.model, form, t, x), None),
         };

@@ -285,3 +285,85 @@ fn bad_environment_configs_are_named_errors() {
     assert!(msg.contains("environment.wind[0]"), "{msg}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The environment's samples at two longitudes of the same latitude and altitude, with the
+/// NED velocity and wind the same: equal up to the round-off of the ECEF round trip at
+/// ~6.4e6 m (the sample's quantities are O(10) m/s², O(1) kg/m³ and O(300) K; 1e-12
+/// relative is ~1000 ulp, and a longitude-dependent term — EGM96's tesseral harmonics,
+/// ~1e-5 g, NRLMSISE-00's local solar time, ~1e-2 relative in density — is far above it).
+const LONGITUDE_SYMMETRY_REL_TOL: f64 = 1e-12;
+
+/// `Environment::longitude_symmetric` says which environments are invariant under a rotation
+/// about the polar axis, and those that say so are: at two longitudes the gravitation (in
+/// NED), gravity, density, pressure, temperature and wind agree; those that do not differ.
+#[test]
+fn val_longitude_symmetry_flag_matches_the_fields() {
+    let dir = std::env::temp_dir().join(format!("lvsim-envsym-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let base = std::fs::read_to_string(data.join("environment/nesc.toml")).unwrap();
+    let cof = data.join("gravity/EGM96low.cof");
+    let j2 = "gravity = { model = \"j2\" }";
+    let us76 = "atmosphere = { model = \"us76\", out_of_range = \"error\" }";
+    let harmonics = |order: usize| {
+        format!(
+            "gravity = {{ model = \"spherical_harmonics\", file = \"{}\", degree = 8, order = {order} }}",
+            cof.display()
+        )
+    };
+    let msis = "atmosphere = { model = \"nrlmsise00\", out_of_range = \"error\", f107 = 150.0, f107a = 150.0, ap = 4.0 }";
+    let wind = "\n[[environment.wind]]\nmodel = \"constant\"\nspeed_m_s = 20.0\ndirection_from_deg = 250.0\n";
+    let cases: Vec<(String, bool)> = vec![
+        (base.clone(), true),
+        (format!("{base}{wind}"), true),
+        (base.replacen(j2, &harmonics(0), 1), true),
+        (base.replacen(j2, &harmonics(8), 1), false),
+        (base.replacen(us76, msis, 1), false),
+    ];
+    for (i, (text, symmetric)) in cases.iter().enumerate() {
+        assert!(text != &base || i == 0, "case {i}: replacement missing");
+        let p = dir.join(format!("s{i}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let env = load_environment_file(&p).unwrap_or_else(|e| panic!("case {i}: {e}"));
+        assert_eq!(env.longitude_symmetric(), *symmetric, "case {i}");
+        let sample = |lon_deg: f64| {
+            let pos =
+                lvsim::world::ellipsoid::GeodeticPosition::new(0.6, lon_deg.to_radians(), 30_000.0);
+            let r = pos.to_ecef(&env.ellipsoid);
+            let s = env
+                .evaluate(100.0, &r, None, &Vec3::<Ned>::zeros())
+                .unwrap();
+            [
+                s.gravitation_n.x(),
+                s.gravitation_n.y(),
+                s.gravitation_n.z(),
+                s.gravity_n.z(),
+                s.atmosphere.density,
+                s.atmosphere.pressure,
+                s.atmosphere.temperature,
+                s.wind_n.x(),
+                s.wind_n.y(),
+            ]
+        };
+        let (a, b) = (sample(10.0), sample(-130.0));
+        let scale = [10.0, 10.0, 10.0, 10.0, a[4], a[5], a[6], 20.0, 20.0];
+        let dev = a
+            .iter()
+            .zip(&b)
+            .zip(&scale)
+            .map(|((x, y), s)| (x - y).abs() / s)
+            .fold(0.0, f64::max);
+        if *symmetric {
+            assert!(
+                dev < LONGITUDE_SYMMETRY_REL_TOL,
+                "case {i}: deviation {dev:e}"
+            );
+        } else {
+            assert!(
+                dev > 1e3 * LONGITUDE_SYMMETRY_REL_TOL,
+                "case {i}: deviation {dev:e}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -125,6 +125,31 @@ impl Environment {
         self.evaluate_impl::<S, true>(t_s, r_e, t_bn, gust_n, true)
     }
 
+    /// Whether every component is unchanged by a rotation about the polar axis, so that the
+    /// Earth-relative motion (the 3-DOF and 6-DOF rates in ECEF/NED, and any Earth-relative
+    /// quantity) does not depend on the longitude: the ellipsoid and the Earth rate are
+    /// symmetric about z by construction; the gravity field must be zonal (point mass, J2,
+    /// J2–J4, or spherical harmonics of order 0); the atmosphere must depend on altitude only
+    /// (US76, ISA, exponential, tabulated — not NRLMSISE-00, which depends on local solar
+    /// time and position); the altitude reference must be the ellipsoid (not the geoid); no
+    /// turbulence. The wind components are profiles in NED over altitude and time (none reads
+    /// the position, [`crate::env::wind::WindInput::geodetic`]), so any wind is symmetric.
+    ///
+    /// The optimizer's flight-path state form uses it to evaluate the model at longitude 0,
+    /// which removes the longitude from the derivatives' structure
+    /// (`lvsim_trajopt::three_dof::StateForm::FlightPath`).
+    pub fn longitude_symmetric(&self) -> bool {
+        let gravity = match &self.gravity {
+            GravityField::PointMass(_) | GravityField::J2(_) | GravityField::J2J3J4(_) => true,
+            GravityField::SphericalHarmonics(h) => h.order() == 0,
+        };
+        let atmosphere = !matches!(self.atmosphere, AtmosphereModel::Nrlmsise00(_));
+        gravity
+            && atmosphere
+            && matches!(self.altitude_reference, AltitudeReference::Ellipsoid)
+            && self.turbulence.is_none()
+    }
+
     /// Whether any component needs the latitude and longitude angles (not only their sines
     /// and cosines): NRLMSISE-00, the geoid altitude reference, or any wind component.
     pub fn needs_angles(&self) -> bool {
