@@ -47,6 +47,12 @@
 //! structural sparsity below. The nightly `std::autodiff` (Enzyme) is not available on
 //! stable Rust.
 //!
+//! **Vector instructions.** The two sweeps are fixed-width lane loops; they run through
+//! `pulp`'s runtime dispatch, compiled once per instruction set (AVX2 where the CPU has it:
+//! 4 `f64` lanes against SSE2's 2), with bitwise the same results (lane-wise IEEE operations,
+//! no fused multiply-add). On Betts' shuttle N = 100 this took the whole solve from 2.620 to
+//! 2.471 G instructions (cachegrind), Delta III HS 20 from 1.936 to 1.838 G.
+//!
 //! **Threads.** Each thread has its own tape (with `Transcription::parallel`, rayon evaluates points in parallel) and its own
 //! sweep buffers; both keep their allocation between evaluations. A recording truncates the
 //! tape back to where it started when it ends (also on an error or a panic of the model), so
@@ -804,6 +810,48 @@ impl Work {
     }
 }
 
+/// The widest vector instruction set of this CPU that `pulp` dispatches to (detected once,
+/// cached): the sweeps' fixed-width lane loops are compiled once per instruction set and run
+/// in the widest (e.g. AVX2: 4 lanes of `f64` against SSE2's 2). Lane-wise IEEE operations
+/// give bitwise the same results in every version (no fused multiply-add is formed).
+#[inline]
+fn simd() -> pulp::Arch {
+    pulp::Arch::new()
+}
+
+/// [`forward`] as a `pulp` kernel (its body is inlined into each instruction set's version).
+struct Forward<'a, const W: usize> {
+    nodes: &'a [Node],
+    base: u32,
+    tan: &'a mut [[f64; W]],
+}
+impl<const W: usize> pulp::WithSimd for Forward<'_, W> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        forward(self.nodes, self.base, self.tan);
+    }
+}
+
+/// [`reverse2`] as a `pulp` kernel.
+struct Reverse2<'a, const W: usize> {
+    nodes: &'a [Node],
+    base: u32,
+    tan: &'a [[f64; W]],
+    adj: &'a mut [f64],
+    sadj: &'a mut [[f64; W]],
+    live: &'a mut [bool],
+}
+impl<const W: usize> pulp::WithSimd for Reverse2<'_, W> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        reverse2(
+            self.nodes, self.base, self.tan, self.adj, self.sadj, self.live,
+        );
+    }
+}
+
 /// Local index of node argument `a` (absolute index minus the recording's offset).
 #[inline]
 fn loc(a: u32, base: u32) -> usize {
@@ -822,6 +870,7 @@ fn rows<const W: usize>(buf: &mut Vec<f64>, n: usize) -> &mut [[f64; W]] {
 /// variables stay zero), the first nodes being the independent variables, seeded with
 /// unit vectors (at most `W`). The width is a compile-time constant so that each node's
 /// update is a fixed-length vector operation.
+#[inline(always)]
 fn forward<const W: usize>(nodes: &[Node], base: u32, tan: &mut [[f64; W]]) {
     for (k, nd) in nodes.iter().enumerate() {
         let (prev, cur) = tan.split_at_mut(k);
@@ -848,6 +897,7 @@ fn forward<const W: usize>(nodes: &[Node], base: u32, tan: &mut [[f64; W]]) {
 /// Reverse sweep of the scalar adjoints `adj` (seeded by the caller) and their tangents
 /// `sadj` (zero on entry; from the forward tangents `tan`). Only nodes reached backwards
 /// from a seeded node (`live`) are visited.
+#[inline(always)]
 fn reverse2<const W: usize>(
     nodes: &[Node],
     base: u32,
@@ -982,7 +1032,7 @@ fn jacobian_sweep<const W: usize>(
     WORK.with(|w| {
         let w = &mut *w.borrow_mut();
         let tan = rows::<W>(&mut w.tan, nodes.len());
-        forward(nodes, base, tan);
+        simd().dispatch(Forward { nodes, base, tan });
         for (r, or) in o.iter().enumerate() {
             out[r] = or.v;
             let row = &mut jac[r * nz..(r + 1) * nz];
@@ -1089,7 +1139,7 @@ fn hessian_sweep<const W: usize>(
         let wk = &mut *wk.borrow_mut();
         let n = nodes.len();
         let tan = rows::<W>(&mut wk.tan, n);
-        forward(nodes, base, tan);
+        simd().dispatch(Forward { nodes, base, tan });
         let sadj = rows::<W>(&mut wk.sadj, n);
         sadj.fill([0.0; W]);
         wk.adj.clear();
@@ -1125,7 +1175,14 @@ fn hessian_sweep<const W: usize>(
         for (oi, &w) in o[d.nx..d.nx + d.np].iter().zip(wts.w_p) {
             seed(oi, w, 0.0);
         }
-        reverse2(nodes, base, tan, &mut wk.adj, sadj, &mut wk.live);
+        simd().dispatch(Reverse2 {
+            nodes,
+            base,
+            tan,
+            adj: &mut wk.adj,
+            sadj,
+            live: &mut wk.live,
+        });
         g[..k].copy_from_slice(&gw[..k]);
         for (r, row) in h.chunks_exact_mut(k.max(1)).enumerate().take(k) {
             row.copy_from_slice(&sadj[r][..k]);
@@ -1328,6 +1385,67 @@ mod tests {
                 .collect()
         })
         .unwrap()
+    }
+
+    /// The sweeps run through `pulp`'s dispatch (the widest instruction set of the CPU) give
+    /// bitwise the results of the same sweeps compiled for the baseline instruction set.
+    #[test]
+    fn dispatched_sweeps_are_bitwise_the_baseline_ones() {
+        let x = [0.3, 1.4, 2.2];
+        let rec = Recording::begin();
+        let xs: [Ad; 3] = std::array::from_fn(|i| rec.variable(x[i]));
+        let ys = f(&xs);
+        rec.nodes(|nodes, base| {
+            let n = nodes.len();
+            let (mut t0, mut t1) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
+            forward(nodes, base, &mut t0);
+            simd().dispatch(Forward {
+                nodes,
+                base,
+                tan: &mut t1,
+            });
+            assert!(
+                t0.iter()
+                    .flatten()
+                    .zip(t1.iter().flatten())
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+            let run = |dispatched: bool| {
+                let (mut adj, mut sadj, mut live) =
+                    (vec![0.0; n], vec![[0.0; 4]; n], vec![false; n]);
+                for y in ys.iter().filter(|y| !y.is_constant()) {
+                    let j = loc(y.i, base);
+                    adj[j] += 0.7;
+                    live[j] = true;
+                }
+                if dispatched {
+                    simd().dispatch(Reverse2 {
+                        nodes,
+                        base,
+                        tan: &t0,
+                        adj: &mut adj,
+                        sadj: &mut sadj,
+                        live: &mut live,
+                    });
+                } else {
+                    reverse2(nodes, base, &t0, &mut adj, &mut sadj, &mut live);
+                }
+                (adj, sadj)
+            };
+            let ((a0, s0), (a1, s1)) = (run(false), run(true));
+            assert!(a0.iter().zip(&a1).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(
+                s0.iter()
+                    .flatten()
+                    .zip(s1.iter().flatten())
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+            assert!(
+                s0.iter().flatten().any(|v| *v != 0.0),
+                "a second-order result to compare"
+            );
+        })
+        .unwrap();
     }
 
     #[test]

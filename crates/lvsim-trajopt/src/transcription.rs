@@ -53,17 +53,23 @@
 //! control supplied by a parameter takes that control's entries, in the parameter's column.
 //!
 //! Measured (HS; registered here → as IPOPT counts them after removing the fixed variables'
-//! columns): Betts' shuttle, N = 100: Jacobian 30,026 → 21,826 (IPOPT 25,749 → 20,557),
-//! Hessian 12,666 → 10,461 (IPOPT 8,806 both: the Hessian zeros the tape finds are in the
-//! columns of the fixed propellant state and t₀, or are per-point t_f entries that merge into
-//! one; the remaining 8 inputs are all coupled, since the general 3-DOF model reaches
-//! the rates through the ECEF position — CasADi's Betts equations give 16,414 and 6,184).
+//! columns): Betts' shuttle, N = 100: Jacobian 30,026 → 20,226 (IPOPT 25,749 → 18,963),
+//! Hessian 12,666 → 8,458 (IPOPT 8,806 → 7,013). The shuttle's flight-path states are
+//! evaluated at longitude 0 on its round, non-rotating Earth
+//! ([`crate::three_dof::ThreeDofPhase::longitude_symmetric`]), so the longitude is in no
+//! block; the 7 other inputs of a point are all coupled in the Hessian, as in CasADi's
+//! textbook equations, whose Jacobian is sparser (16,414 and 6,184 non-zeros): the general
+//! model's rates of speed and flight-path angle go through the NED velocity vector, which
+//! couples them structurally to latitude, heading and bank where the terms cancel in value.
 //! Delta III in ECI states, 20 intervals per phase: Jacobian 34,814 → 23,710 (IPOPT 32,119 →
 //! 21,355), Hessian 12,312 both (its Lagrangian couples every input of a point). Iterations
 //! and optima are unchanged; MUMPS's time did not follow the non-zeros: instructions of the
-//! whole solve (cachegrind, one thread, QAMD ordering) Tape ÷ Dense = 3.02 ÷ 2.78 G (shuttle
-//! N = 100), 11.6 ÷ 10.7 G (N = 400), 2.82 ÷ 2.71 G (Delta III) — the sparser pattern fills in
-//! more under the orderings tried (QAMD, AMD, AMF, METIS, auto). Hence the default
+//! whole solve (cachegrind, one thread, QAMD ordering) Tape ÷ Dense = 2.95 ÷ 2.62 G (shuttle
+//! N = 100; 3.02 ÷ 2.78 G before the longitude symmetry), 11.6 ÷ 10.7 G (N = 400), 2.82 ÷
+//! 2.71 G (Delta III) — with the sparser pattern MUMPS 5.5 builds about twice as many, smaller
+//! fronts (its integer workspace INFO(10) 40,000 against 19,000 words on the shuttle, for
+//! 15 % fewer factor entries) under the orderings tried (QAMD, AMD, AMF, METIS, SCOTCH,
+//! auto; with or without MUMPS's scaling and permutation). Hence the default
 //! [`Sparsity::Dense`]; `Tape` remains for models whose blocks are sparser.
 //!
 //! *Branches.* The structure is that of the branches taken at the guess points; the model
