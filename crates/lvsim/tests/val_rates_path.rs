@@ -127,3 +127,39 @@ fn val_mass_and_cg_bitwise_equal_to_mass_properties() {
         }
     }
 }
+
+/// An aerodynamic model that reads neither α* nor β* (the ball: C_D over Mach, wind axes)
+/// lets the derivative path skip the angles (`atan2`, `asin`): they are NaN in its
+/// evaluation, while the full evaluation has them and the derivative, airspeed, Mach and
+/// dynamic pressure are bitwise the same. A database over α (the winged cone) keeps them.
+#[test]
+fn val_rates_path_skips_aero_angles_only_when_unread() {
+    let ball = case("jsbsim-ball.toml");
+    let cone = case("winged-cone-glide.toml");
+    let reads = |m: &lvsim::sim::run::Mission| {
+        let b = &m.phases[0].body;
+        b.aero_stage
+            .and_then(|k| b.stages[k].aero.as_ref())
+            .unwrap()
+            .reads_aero_angles()
+    };
+    assert!(!reads(&ball));
+    assert!(reads(&cone));
+    let sys = SixDof {
+        env: ball.env.clone(),
+        body: ball.phases[0].body.clone(),
+    };
+    let x = ball.initial.state_6dof();
+    let c = Controls::<f64>::zero();
+    let (full, ev_full) = sys.evaluate(0.0, &x, &c).unwrap();
+    let (lean, ev_lean) = sys.evaluate_rates(0.0, &x, &c).unwrap();
+    assert_eq!(full, lean);
+    assert!(ev_lean.aero_angles.alpha.is_nan() && ev_lean.aero_angles.beta.is_nan());
+    assert!(ev_full.aero_angles.alpha.is_finite() && ev_full.aero_angles.beta.is_finite());
+    assert_eq!(
+        ev_full.aero_angles.airspeed.to_bits(),
+        ev_lean.aero_angles.airspeed.to_bits()
+    );
+    assert_eq!(ev_full.mach.to_bits(), ev_lean.mach.to_bits());
+    assert_eq!(ev_full.qbar.to_bits(), ev_lean.qbar.to_bits());
+}

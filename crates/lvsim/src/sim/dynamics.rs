@@ -601,20 +601,27 @@ fn forces<S: Scalar, const OUT: bool, const INERTIA: bool>(
             ))),
         }
     };
-    let has_aero = body
+    let aero = body
         .aero_stage
         .and_then(|k| body.stages.get(k))
-        .is_some_and(|st| st.aero.is_some());
+        .and_then(|st| st.aero.as_ref());
     let nan = S::c(f64::NAN);
     let v_air_b = t_bn * v_air_n;
-    let aero_angles = if OUT || has_aero {
-        AeroAngles::from_v_air_body(&v_air_b)
-    } else {
-        AeroAngles {
+    let aero_angles = match aero {
+        _ if OUT => AeroAngles::from_v_air_body(&v_air_b),
+        Some(m) if m.reads_aero_angles() => AeroAngles::from_v_air_body(&v_air_b),
+        // The aerodynamics reads the airspeed only (T_BW comes from `v_air_b` below):
+        // bitwise `from_v_air_body`'s airspeed, no `atan2`/`asin` for the angles.
+        Some(_) => AeroAngles {
+            airspeed: v_air_b.norm(),
+            alpha: nan,
+            beta: nan,
+        },
+        None => AeroAngles {
             airspeed: nan,
             alpha: nan,
             beta: nan,
-        }
+        },
     };
     let at = &s.atmosphere;
     let mach = aero_angles.airspeed / at.speed_of_sound;

@@ -500,6 +500,21 @@ impl AeroDatabase {
         Ok(())
     }
 
+    /// Whether the build-up reads the aerodynamic angles α*, β* of its [`AeroInput`]: a
+    /// table axis, polynomial input or multiplier is `alpha` or `beta`, or the force
+    /// coefficients are in stability axes (T_BS(α)). When not (e.g. a drag coefficient over
+    /// Mach alone, in wind axes with T_BW given), the angles may be NaN in the input: the
+    /// rates-only evaluation then skips their `atan2` and `asin`.
+    pub fn reads_aero_angles(&self) -> bool {
+        self.force_axes == ForceAxes::Stability
+            || self.terms.iter().any(|t| {
+                t.inputs()
+                    .iter()
+                    .chain(t.multiplier.iter())
+                    .any(|a| matches!(a.var, AeroVar::Alpha | AeroVar::Beta))
+            })
+    }
+
     #[inline]
     fn var<S: Scalar>(&self, v: AeroVar, i: &AeroInput<S>, flap: S) -> S {
         let two_v = i.airspeed * 2.0;
@@ -773,6 +788,15 @@ pub enum AeroModel {
 }
 
 impl AeroModel {
+    /// Whether the model reads α*, β* ([`AeroDatabase::reads_aero_angles`]; a DAVE-ML model
+    /// is taken to read them).
+    pub fn reads_aero_angles(&self) -> bool {
+        match self {
+            AeroModel::BuildUp(db) => db.reads_aero_angles(),
+            AeroModel::DaveMl(_) => true,
+        }
+    }
+
     /// Coefficients, force in B and moment about the CG.
     pub fn evaluate<S: Scalar>(
         &self,
@@ -807,4 +831,47 @@ pub enum AeroModelError {
     /// From a DAVE-ML model.
     #[error(transparent)]
     DaveMl(#[from] crate::vehicle::daveml::DaveEvalError),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-term database `C_D = p(input)` (a constant polynomial) with an optional
+    /// multiplier, in `axes`.
+    fn db(input: AeroVar, multiplier: Option<AeroVar>, axes: ForceAxes) -> AeroDatabase {
+        AeroDatabase {
+            name: "t".into(),
+            force_axes: axes,
+            reference_area_m2: 1.0,
+            reference_length_m: [1.0; 3],
+            moment_reference_b: Vec3::zeros(),
+            surfaces: Vec::new(),
+            terms: vec![Term {
+                name: "CD".into(),
+                coefficient: Coefficient::Drag,
+                source: TermSource::Polynomial(Polynomial {
+                    coefficients: vec![0.1],
+                    input: AxisInput::si(input),
+                    valid_range: None,
+                }),
+                multiplier: multiplier.map(AxisInput::si),
+                factor: 1.0,
+                mode: TermMode::Direct,
+            }],
+        }
+    }
+
+    /// The angles are read through an input, a multiplier or stability axes, and only then.
+    #[test]
+    fn reads_aero_angles_through_inputs_multipliers_and_stability_axes() {
+        use AeroVar::{Alpha, Beta, Mach, QHat};
+        assert!(!db(Mach, None, ForceAxes::Wind).reads_aero_angles());
+        assert!(!db(Mach, Some(QHat), ForceAxes::Body).reads_aero_angles());
+        assert!(db(Alpha, None, ForceAxes::Wind).reads_aero_angles());
+        assert!(db(Mach, Some(Beta), ForceAxes::Wind).reads_aero_angles());
+        assert!(db(Mach, None, ForceAxes::Stability).reads_aero_angles());
+        assert!(AeroModel::BuildUp(db(Beta, None, ForceAxes::Body)).reads_aero_angles());
+        assert!(!AeroModel::BuildUp(db(Mach, None, ForceAxes::Body)).reads_aero_angles());
+    }
 }
