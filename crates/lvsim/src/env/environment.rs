@@ -122,7 +122,7 @@ impl Environment {
         t_bn: Option<&Rotation<Ned, Body, S>>,
         gust_n: &Vec3<Ned, S>,
     ) -> Result<EnvironmentSample<S>, EnvironmentError> {
-        self.evaluate_impl::<S, true>(t_s, r_e, t_bn, gust_n, true)
+        self.evaluate_impl::<S, true, true>(t_s, r_e, t_bn, gust_n, true)
     }
 
     /// Whether every component is unchanged by a rotation about the polar axis, so that the
@@ -164,7 +164,8 @@ impl Environment {
     /// (a body with neither aerodynamics nor engines that can burn: nothing reads the air
     /// data) the atmosphere state is NaN and only its range check is made
     /// ([`Atmosphere::check_altitude`], so the evaluation fails where `evaluate` would);
-    /// everything else is identical.
+    /// `gravity_n` (gravitation plus the centrifugal term, which the dynamics forms itself
+    /// in E) is NaN; everything else is identical.
     pub fn evaluate_for_rates<S: Scalar>(
         &self,
         t_s: S,
@@ -174,14 +175,14 @@ impl Environment {
         air: bool,
     ) -> Result<EnvironmentSample<S>, EnvironmentError> {
         if self.needs_angles() {
-            self.evaluate_impl::<S, true>(t_s, r_e, t_bn, gust_n, air)
+            self.evaluate_impl::<S, true, false>(t_s, r_e, t_bn, gust_n, air)
         } else {
-            self.evaluate_impl::<S, false>(t_s, r_e, t_bn, gust_n, air)
+            self.evaluate_impl::<S, false, false>(t_s, r_e, t_bn, gust_n, air)
         }
     }
 
     #[inline]
-    fn evaluate_impl<S: Scalar, const ANGLES: bool>(
+    fn evaluate_impl<S: Scalar, const ANGLES: bool, const GRAVITY: bool>(
         &self,
         t_s: S,
         r_e: &Vec3<Ecef, S>,
@@ -202,8 +203,6 @@ impl Environment {
             AltitudeReference::Geoid(g) => g.altitude_msl(&geodetic),
         };
         let gravitation_e = self.gravity.gravitation(r_e);
-        let gravity_e =
-            gravitation_e + centrifugal_acceleration(r_e, self.planet.rotation_rate_rad_s);
         // Only NRLMSISE-00 varies with position and epoch; the epoch arithmetic (hifitime) is
         // skipped for the altitude-only models, which ignore the location.
         let atmosphere = if air {
@@ -242,7 +241,12 @@ impl Environment {
             t_ne,
             altitude,
             gravitation_n: t_ne * gravitation_e,
-            gravity_n: t_ne * gravity_e,
+            gravity_n: if GRAVITY {
+                t_ne * (gravitation_e
+                    + centrifugal_acceleration(r_e, self.planet.rotation_rate_rad_s))
+            } else {
+                Vec3::new(S::c(f64::NAN), S::c(f64::NAN), S::c(f64::NAN))
+            },
             atmosphere,
             wind_n,
             wind_b: t_bn.map(|t| *t * wind_n),

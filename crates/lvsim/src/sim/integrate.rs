@@ -489,6 +489,19 @@ where
     Ok(Outcome::Reached { t, x })
 }
 
+/// Whether `a` and `b` are bitwise the same vector (the test behind every "continues from
+/// exactly the last state" reuse: FSAL, multistep history, event values, row evaluations).
+/// One branch-free pass (OR of the components' XORed bits, which the compiler vectorizes)
+/// instead of a comparison and a branch per component: the common answer, "the same", costs
+/// the whole pass either way.
+#[inline(always)]
+pub(crate) fn same_bits<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .fold(0u64, |acc, (p, q)| acc | (p.to_bits() ^ q.to_bits()))
+        == 0
+}
+
 /// Index of the first non-finite component, if any. The common all-finite case is one
 /// branch-free pass (`Σ cᵢ·0` is 0 exactly when every cᵢ is finite, NaN otherwise), the search
 /// only runs when it is not.
@@ -565,11 +578,6 @@ struct Cache<const N: usize> {
 
 impl<const N: usize> Cache<N> {
     fn matches(&self, t: f64, x: &SVector<f64, N>) -> bool {
-        self.t.to_bits() == t.to_bits()
-            && self
-                .x
-                .iter()
-                .zip(x.iter())
-                .all(|(a, b)| a.to_bits() == b.to_bits())
+        self.t.to_bits() == t.to_bits() && same_bits(&self.x, x)
     }
 }

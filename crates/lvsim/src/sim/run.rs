@@ -768,11 +768,7 @@ impl<'a, M, const N: usize> Sys<'a, M, N> {
     /// The evaluation kept for a row at `(t, x)` (see `row_t`), if one was made there.
     fn take_row_evaluation(&mut self, t: f64, x: &SVector<f64, N>) -> Option<Evaluation> {
         let (ts, xs, ev) = self.row_stash.take()?;
-        let same = ts.to_bits() == t.to_bits()
-            && xs
-                .iter()
-                .zip(x.iter())
-                .all(|(a, b)| a.to_bits() == b.to_bits());
+        let same = ts.to_bits() == t.to_bits() && super::integrate::same_bits(&xs, x);
         same.then_some(ev)
     }
 }

@@ -199,12 +199,7 @@ impl<const N: usize> Adams<N> {
             Last::Grid => (self.t_g, self.x_g()),
             Last::State(tl, xl) => (*tl, xl),
         };
-        self.n_hist > 0
-            && tl.to_bits() == t.to_bits()
-            && xl
-                .iter()
-                .zip(x.iter())
-                .all(|(a, b)| a.to_bits() == b.to_bits())
+        self.n_hist > 0 && tl.to_bits() == t.to_bits() && super::same_bits(xl, x)
     }
 
     /// `f_{k−j}`, `j` in 0..4.

@@ -41,7 +41,7 @@
 
 use nalgebra::SVector;
 
-use super::{DenseOutput, SettingsError, Step};
+use super::{DenseOutput, SettingsError, Step, same_bits};
 
 /// Default absolute time tolerance of event location (s).
 pub const DEFAULT_TIME_TOL: f64 = 1e-12;
@@ -142,12 +142,6 @@ fn sign(v: f64) -> i8 {
     }
 }
 
-fn bits_eq<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> bool {
-    a.iter()
-        .zip(b.iter())
-        .all(|(p, q)| p.to_bits() == q.to_bits())
-}
-
 impl<const N: usize, const M: usize> EventDetector<N, M> {
     /// A detector with the default time tolerance and rearm window.
     #[must_use]
@@ -229,7 +223,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     {
         if let Some((tr, xr, _)) = &self.reference
             && tr.to_bits() == t.to_bits()
-            && bits_eq(xr, x)
+            && same_bits(xr, x)
         {
             return Ok(());
         }
@@ -271,7 +265,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
     {
         let g0 = match &self.reference {
-            Some((t, x, gv)) if t.to_bits() == t0.to_bits() && bits_eq(x, x0) => *gv,
+            Some((t, x, gv)) if t.to_bits() == t0.to_bits() && same_bits(x, x0) => *gv,
             _ => eval_g(g, t0, x0)?,
         };
         let g1 = eval_g(g, t1, x1)?;
