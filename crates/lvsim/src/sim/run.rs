@@ -1149,8 +1149,8 @@ fn write_row<const N: usize, M: Model<N>>(
         None => signal_values(m, law, t, t_phase0, phase, x, ctx.gust_n, ctx.rcs_duty)?,
     };
     let mut r = cat.record();
-    for (id, val) in sig.ids.iter().zip(v) {
-        r.set(*id, val);
+    for (id, val) in sig.ids.iter().zip(&v) {
+        r.set(*id, *val);
     }
     if !sig.surfaces.is_empty() {
         surface_columns(m, sig, law, t, t_phase0, x, ctx, &mut r)?;

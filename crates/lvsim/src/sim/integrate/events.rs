@@ -271,11 +271,21 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         let g1 = eval_g(g, t1, x1)?;
         let quiet = self.samples == 0
             && self.mask_t.to_bits() != t0.to_bits()
-            && !self.active_slots[..self.n_active].iter().any(|&i| {
-                let s0 = sign(g0[i]);
-                s0 != 0 && sign(g1[i]) != s0
-            });
+            && !self.sign_change(&g0, &g1);
         Ok((g0, g1, quiet))
+    }
+
+    /// Whether an active function changes sign from `g0` to `g1` (finite values): its sign
+    /// at `g0` is non-zero and its sign at `g1` differs (the opposite sign or zero), as
+    /// `sign(g0) != 0 && sign(g1) != sign(g0)`, without branches.
+    #[inline(always)]
+    fn sign_change(&self, g0: &[f64; M], g1: &[f64; M]) -> bool {
+        self.active_slots[..self.n_active]
+            .iter()
+            .fold(false, |acc, &i| {
+                let (a, b) = (g0[i], g1[i]);
+                acc | ((a > 0.0) & (b <= 0.0)) | ((a < 0.0) & (b >= 0.0))
+            })
     }
 
     /// The common case of [`EventDetector::locate`] from a step's ends only, for integrators
@@ -297,7 +307,20 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     where
         G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
     {
-        let (_, g1, quiet) = self.ends(t0, x0, t1, x1, g)?;
+        // As `ends`, comparing with the stored start values in place (no copy of them).
+        let g1;
+        let change = match &self.reference {
+            Some((t, x, g0)) if t.to_bits() == t0.to_bits() && same_bits(x, x0) => {
+                g1 = eval_g(g, t1, x1)?;
+                self.sign_change(g0, &g1)
+            }
+            _ => {
+                let g0 = eval_g(g, t0, x0)?;
+                g1 = eval_g(g, t1, x1)?;
+                self.sign_change(&g0, &g1)
+            }
+        };
+        let quiet = self.samples == 0 && self.mask_t.to_bits() != t0.to_bits() && !change;
         if quiet {
             self.reference = Some((t1, *x1, g1));
             self.mask_t = f64::NAN;
@@ -505,4 +528,26 @@ where
 fn ab_factor(fc: f64, f_replaced: f64) -> f64 {
     let m = 1.0 - fc / f_replaced;
     if m > 0.0 && m.is_finite() { m } else { 0.5 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The branch-free per-step test is the documented rule `sign(g0) != 0 && sign(g1) !=
+    /// sign(g0)` on every pair of signed zeros, tiny and ordinary values, for active slots
+    /// only (an `Off` slot never counts).
+    #[test]
+    fn sign_change_is_the_sign_rule() {
+        let values = [-2.5, -f64::MIN_POSITIVE, -0.0, 0.0, 5e-324, 1.0, f64::MAX];
+        let det = EventDetector::<1, 2>::new([Direction::Either, Direction::Off]);
+        for &a in &values {
+            for &b in &values {
+                let rule = sign(a) != 0 && sign(b) != sign(a);
+                assert_eq!(det.sign_change(&[a, 0.0], &[b, 0.0]), rule, "{a} -> {b}");
+                // The same pair in the inactive slot is ignored.
+                assert!(!det.sign_change(&[0.0, a], &[0.0, b]));
+            }
+        }
+    }
 }
