@@ -264,12 +264,13 @@ fn val_adams_evaluation_counts() {
     }
 }
 
-/// `step_lazy` + `last_grid_dense` is `step`, bit for bit: the same ends, statistics and dense
-/// output (sampled inside each step), through start-up, sub-steps (requests ending between
-/// grid points), grid steps and a restart, for both methods. (`step` itself is built on
-/// `step_lazy`, so this pins the lazy API, not the polynomial: the dense output's values are
-/// checked against analytic solutions by `val_adams_dense_output_interior_accuracy` and the
-/// grid/output independence tests above, which fail when the ring order is wrong.)
+/// `step_lazy` + `last_grid_state` + `last_grid_dense` is `step`, bit for bit: the same ends,
+/// statistics and dense output (sampled inside each step), through start-up, sub-steps
+/// (requests ending between grid points), grid steps and a restart, for both methods.
+/// (`step` itself is built on `step_lazy`, so this pins the lazy API, not the polynomial: the
+/// dense output's values are checked against analytic solutions by
+/// `val_adams_dense_output_interior_accuracy` and the grid/output independence tests above,
+/// which fail when the ring order is wrong.)
 #[test]
 fn val_adams_lazy_step_is_bitwise_the_step() {
     let bits = |v: &Vector4<f64>| v.map(f64::to_bits);
@@ -289,14 +290,14 @@ fn val_adams_lazy_step_is_bitwise_the_step() {
             while t < t_req {
                 let full = a.step(&mut sa, t, &x, t_req).unwrap();
                 let lazy = match b.step_lazy(&mut sb, t, &x, t_req).unwrap() {
-                    AdamsStep::Grid { t1, x1 } => {
+                    AdamsStep::Grid { t1 } => {
                         grid_steps += 1;
                         Step {
                             t0: t,
                             h: t1 - t,
                             t1,
                             x0: x,
-                            x1,
+                            x1: *b.last_grid_state(),
                             dense: b.last_grid_dense(),
                         }
                     }

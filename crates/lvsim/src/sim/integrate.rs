@@ -460,14 +460,14 @@ where
     let mut x = *x0;
     while t < t1 {
         match integrator.step_lazy(sys, t, &x, t1)? {
-            adams::AdamsStep::Grid { t1: tn, x1: xn } => {
-                if events.quick(t, &x, tn, &xn, g)? {
+            adams::AdamsStep::Grid { t1: tn } => {
+                if events.quick(t, &x, tn, integrator.last_grid_state(), g)? {
                     let step = Step {
                         t0: t,
                         h: tn - t,
                         t1: tn,
                         x0: x,
-                        x1: xn,
+                        x1: *integrator.last_grid_state(),
                         dense: integrator.last_grid_dense(),
                     };
                     if let Some(hit) = events.locate(&step, g)? {
@@ -475,7 +475,7 @@ where
                     }
                 }
                 t = tn;
-                x = xn;
+                x = *integrator.last_grid_state();
             }
             adams::AdamsStep::Full(step) => {
                 if let Some(hit) = events.locate(&step, g)? {
@@ -515,7 +515,7 @@ fn first_non_finite<const N: usize>(v: &SVector<f64, N>) -> Option<usize> {
 
 /// Evaluate the derivative with statistics, error wrapping and the finiteness check.
 /// `(t, x)` is the last accepted point (for the error), `(te, xe)` the evaluation point.
-#[inline]
+#[inline(always)]
 fn eval<const N: usize, S: OdeSystem<N>>(
     sys: &mut S,
     stats: &mut Stats,

@@ -775,6 +775,7 @@ impl<'a, M, const N: usize> Sys<'a, M, N> {
 
 impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M, N> {
     type Error = StepError;
+    #[inline(always)]
     fn derivative(&mut self, t: f64, x: &SVector<f64, N>) -> Result<SVector<f64, N>, StepError> {
         let scheduled;
         let c = match &mut self.constant {

@@ -356,7 +356,7 @@ impl<const N: usize> Adams<N> {
                 self.gi ^= 1;
                 self.xg[self.gi] = xp;
                 self.last = Last::Grid;
-                return Ok(AdamsStep::Grid { t1, x1: xp });
+                return Ok(AdamsStep::Grid { t1 });
             }
             AdamsMethod::Abm4 => {
                 let fp = eval(sys, st, t, x, t1, &xp)?;
@@ -407,6 +407,15 @@ impl<const N: usize> Adams<N> {
         }))
     }
 
+    /// The state at the end of the last step when [`Adams::step_lazy`] returned
+    /// [`AdamsStep::Grid`] (read it before the next step): the AB4 predictor at the new grid
+    /// point, which the step evaluated the derivative at.
+    #[must_use]
+    #[inline(always)]
+    pub fn last_grid_state(&self) -> &SVector<f64, N> {
+        self.x_g()
+    }
+
     /// The dense output of the last step when [`Adams::step_lazy`] returned
     /// [`AdamsStep::Grid`] (call it before the next step): the AB4 polynomial through the
     /// four derivatives of that step, the same as [`Integrator::step`] would have returned.
@@ -447,12 +456,12 @@ impl<const N: usize> Integrator<N> for Adams<N> {
         t_end: f64,
     ) -> Result<Step<N, AdamsDense<N>>, IntegrateError<S::Error, N>> {
         Ok(match self.step_lazy(sys, t, x, t_end)? {
-            AdamsStep::Grid { t1, x1 } => Step {
+            AdamsStep::Grid { t1 } => Step {
                 t0: t,
                 h: t1 - t,
                 t1,
                 x0: *x,
-                x1,
+                x1: *self.last_grid_state(),
                 dense: self.last_grid_dense(),
             },
             AdamsStep::Full(step) => step,
@@ -512,13 +521,12 @@ pub struct AdamsPoly<const N: usize> {
 /// A step of [`Adams::step_lazy`].
 #[derive(Debug, Clone, Copy)]
 pub enum AdamsStep<const N: usize> {
-    /// An AB4 step on the grid, from the requested start to `t1`: its dense output is
-    /// [`Adams::last_grid_dense`].
+    /// An AB4 step on the grid, from the requested start to `t1`: its state at `t1` is
+    /// [`Adams::last_grid_state`] (read in place, not moved out of the result), its dense
+    /// output [`Adams::last_grid_dense`].
     Grid {
         /// End time (s).
         t1: f64,
-        /// State at `t1`.
-        x1: SVector<f64, N>,
     },
     /// Any other step (start-up RK4, sub-step, ABM4), complete.
     Full(Step<N, AdamsDense<N>>),
