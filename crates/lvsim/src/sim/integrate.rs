@@ -460,14 +460,14 @@ where
     let mut x = *x0;
     while t < t1 {
         match integrator.step_lazy(sys, t, &x, t1)? {
-            adams::AdamsStep::Grid { t1: tn, x1: xn } => {
-                if events.quick(t, &x, tn, &xn, g)? {
+            adams::AdamsStep::Grid { t1: tn } => {
+                if events.quick(t, &x, tn, integrator.last_grid_state(), g)? {
                     let step = Step {
                         t0: t,
                         h: tn - t,
                         t1: tn,
                         x0: x,
-                        x1: xn,
+                        x1: *integrator.last_grid_state(),
                         dense: integrator.last_grid_dense(),
                     };
                     if let Some(hit) = events.locate(&step, g)? {
@@ -475,7 +475,7 @@ where
                     }
                 }
                 t = tn;
-                x = xn;
+                x = *integrator.last_grid_state();
             }
             adams::AdamsStep::Full(step) => {
                 if let Some(hit) = events.locate(&step, g)? {
@@ -487,6 +487,19 @@ where
         }
     }
     Ok(Outcome::Reached { t, x })
+}
+
+/// Whether `a` and `b` are bitwise the same vector (the test behind every "continues from
+/// exactly the last state" reuse: FSAL, multistep history, event values, row evaluations).
+/// One branch-free pass (OR of the components' XORed bits, which the compiler vectorizes)
+/// instead of a comparison and a branch per component: the common answer, "the same", costs
+/// the whole pass either way.
+#[inline(always)]
+pub(crate) fn same_bits<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .fold(0u64, |acc, (p, q)| acc | (p.to_bits() ^ q.to_bits()))
+        == 0
 }
 
 /// Index of the first non-finite component, if any. The common all-finite case is one
@@ -502,7 +515,7 @@ fn first_non_finite<const N: usize>(v: &SVector<f64, N>) -> Option<usize> {
 
 /// Evaluate the derivative with statistics, error wrapping and the finiteness check.
 /// `(t, x)` is the last accepted point (for the error), `(te, xe)` the evaluation point.
-#[inline]
+#[inline(always)]
 fn eval<const N: usize, S: OdeSystem<N>>(
     sys: &mut S,
     stats: &mut Stats,
@@ -565,11 +578,6 @@ struct Cache<const N: usize> {
 
 impl<const N: usize> Cache<N> {
     fn matches(&self, t: f64, x: &SVector<f64, N>) -> bool {
-        self.t.to_bits() == t.to_bits()
-            && self
-                .x
-                .iter()
-                .zip(x.iter())
-                .all(|(a, b)| a.to_bits() == b.to_bits())
+        self.t.to_bits() == t.to_bits() && same_bits(&self.x, x)
     }
 }

@@ -768,17 +768,14 @@ impl<'a, M, const N: usize> Sys<'a, M, N> {
     /// The evaluation kept for a row at `(t, x)` (see `row_t`), if one was made there.
     fn take_row_evaluation(&mut self, t: f64, x: &SVector<f64, N>) -> Option<Evaluation> {
         let (ts, xs, ev) = self.row_stash.take()?;
-        let same = ts.to_bits() == t.to_bits()
-            && xs
-                .iter()
-                .zip(x.iter())
-                .all(|(a, b)| a.to_bits() == b.to_bits());
+        let same = ts.to_bits() == t.to_bits() && super::integrate::same_bits(&xs, x);
         same.then_some(ev)
     }
 }
 
 impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M, N> {
     type Error = StepError;
+    #[inline(always)]
     fn derivative(&mut self, t: f64, x: &SVector<f64, N>) -> Result<SVector<f64, N>, StepError> {
         let scheduled;
         let c = match &mut self.constant {
@@ -1153,8 +1150,8 @@ fn write_row<const N: usize, M: Model<N>>(
         None => signal_values(m, law, t, t_phase0, phase, x, ctx.gust_n, ctx.rcs_duty)?,
     };
     let mut r = cat.record();
-    for (id, val) in sig.ids.iter().zip(v) {
-        r.set(*id, val);
+    for (id, val) in sig.ids.iter().zip(&v) {
+        r.set(*id, *val);
     }
     if !sig.surfaces.is_empty() {
         surface_columns(m, sig, law, t, t_phase0, x, ctx, &mut r)?;
