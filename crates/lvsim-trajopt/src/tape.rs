@@ -50,8 +50,8 @@
 //! **Vector instructions.** The two sweeps are fixed-width lane loops; they run through
 //! `pulp`'s runtime dispatch, compiled once per instruction set (AVX2 where the CPU has it:
 //! 4 `f64` lanes against SSE2's 2), with bitwise the same results (lane-wise IEEE operations,
-//! no fused multiply-add). On Betts' shuttle N = 100 this took the whole solve from 2.620 to
-//! 2.471 G instructions (cachegrind), Delta III HS 20 from 1.936 to 1.838 G.
+//! no fused multiply-add). On Betts' shuttle N = 100 this took the whole solve from 2.62 to
+//! 2.47 G instructions (cachegrind), Delta III HS 20 from 1.936 to 1.838 G.
 //!
 //! **Threads.** Each thread has its own tape (with `Transcription::parallel`, rayon evaluates points in parallel) and its own
 //! sweep buffers; both keep their allocation between evaluations. A recording truncates the
