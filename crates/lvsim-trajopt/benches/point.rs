@@ -45,17 +45,44 @@ fn setup(name: &str) -> (lvsim_trajopt::ocp_file::OcpCase, Vec<f64>, InputMask) 
     (case, z, active)
 }
 
+/// Outputs, Jacobian, weights and Hessian buffers of one point.
+struct Buffers {
+    out: Vec<f64>,
+    jac: Vec<f64>,
+    w_f: Vec<f64>,
+    w_p: Vec<f64>,
+    phi: f64,
+    gp: Vec<f64>,
+    h: Vec<f64>,
+}
+
+impl Buffers {
+    fn new(d: lvsim_trajopt::model::Dims) -> Self {
+        Self {
+            out: vec![0.0; d.nout()],
+            jac: vec![0.0; d.nout() * d.nz()],
+            w_f: vec![0.3; d.nx],
+            w_p: vec![0.1; d.np],
+            phi: 0.0,
+            gp: vec![0.0; d.nz()],
+            h: vec![0.0; d.nz() * d.nz()],
+        }
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let (case, z, active) = setup("betts-shuttle-crossrange.toml");
     let m = &case.problem.phases[0].model;
     let d = m.dims();
-    let mut out = vec![0.0; d.nout()];
-    let mut jac = vec![0.0; d.nout() * d.nz()];
-    let w_f = vec![0.3; d.nx];
-    let w_p = vec![0.1; d.np];
-    let mut phi = 0.0;
-    let mut gp = vec![0.0; d.nz()];
-    let mut h = vec![0.0; d.nz() * d.nz()];
+    let Buffers {
+        mut out,
+        mut jac,
+        w_f,
+        w_p,
+        mut phi,
+        mut gp,
+        mut h,
+    } = Buffers::new(d);
     let mut grp = c.benchmark_group("shuttle_point");
     grp.bench_function("values", |b| {
         b.iter(|| m.values(black_box(&z), &mut out).unwrap())
@@ -129,13 +156,15 @@ fn delta3(c: &mut Criterion) {
     let (case, z, active) = setup("delta-iii-ascent-eci.toml");
     let m = &case.problem.phases[0].model;
     let d = m.dims();
-    let mut out = vec![0.0; d.nout()];
-    let mut jac = vec![0.0; d.nout() * d.nz()];
-    let w_f = vec![0.3; d.nx];
-    let w_p = vec![0.1; d.np];
-    let mut phi = 0.0;
-    let mut gp = vec![0.0; d.nz()];
-    let mut h = vec![0.0; d.nz() * d.nz()];
+    let Buffers {
+        mut out,
+        mut jac,
+        w_f,
+        w_p,
+        mut phi,
+        mut gp,
+        mut h,
+    } = Buffers::new(d);
     let mut grp = c.benchmark_group("delta3_point");
     grp.bench_function("values", |b| {
         b.iter(|| m.values(black_box(&z), &mut out).unwrap())

@@ -31,6 +31,9 @@ const RATE_FD_STEP_S: f64 = 1e-3;
 /// a rotated ECEF position, round-off of a few ulp of 6.4e6 m in the conversions, relative
 /// ~1e-15 to the rates; bound with margin.
 const SYMMETRY_REL_TOL: f64 = 1e-11;
+/// The longitude path quantity of the general evaluation against the state's longitude (rad):
+/// ECEF → geodetic → `atan2` of the position built from it, a few ulp of π.
+const LONGITUDE_ROUND_TRIP_TOL_RAD: f64 = 1e-12;
 
 /// Rates of the phase's flight-path state (`eval`) against the rates of the same state in
 /// the simulator's coordinates, and a scale per component (the rates are O(1e-3) rad/s,
@@ -79,7 +82,7 @@ proptest! {
         let mut g = [0.0; 7];
         let mut path = [0.0; 1];
         general.eval(0.0, &y, &u, &mut g, &mut path, &mut []).unwrap();
-        prop_assert!((path[0] - lon).abs() < 1e-12);
+        prop_assert!((path[0] - lon).abs() < LONGITUDE_ROUND_TRIP_TOL_RAD);
         for i in 0..6 {
             let err = (f[i] - g[i]).abs() / f[i].abs().max(scale[i]);
             prop_assert!(err < SYMMETRY_REL_TOL, "rate {i}: {} vs {} ({err:e})", f[i], g[i]);

@@ -20,7 +20,7 @@ use crate::env::atmosphere::{
 };
 use crate::env::gravity::Egm96Geoid;
 use crate::env::gravity::{GravityField, GravityModel, centrifugal_acceleration};
-use crate::env::wind::{WindError, WindField, WindInput, WindModel};
+use crate::env::wind::{WindComponent, WindError, WindField, WindInput, WindModel};
 use crate::math::frames::{Body, Ecef, Eci, Ned};
 use crate::math::{Rotation, Scalar, Vec3};
 use crate::time::{EarthRotation, Epoch};
@@ -143,11 +143,26 @@ impl Environment {
             GravityField::PointMass(_) | GravityField::J2(_) | GravityField::J2J3J4(_) => true,
             GravityField::SphericalHarmonics(h) => h.order() == 0,
         };
-        let atmosphere = !matches!(self.atmosphere, AtmosphereModel::Nrlmsise00(_));
-        gravity
-            && atmosphere
-            && matches!(self.altitude_reference, AltitudeReference::Ellipsoid)
-            && self.turbulence.is_none()
+        // Exhaustive matches: a new component kind must be classified here.
+        let atmosphere = match self.atmosphere {
+            AtmosphereModel::Us76(_)
+            | AtmosphereModel::Isa(_)
+            | AtmosphereModel::Exponential(_)
+            | AtmosphereModel::Tabulated(_) => true,
+            AtmosphereModel::Nrlmsise00(_) => false,
+        };
+        let wind = self.wind.components().iter().all(|c| match c {
+            WindComponent::Constant(_)
+            | WindComponent::LogBoundaryLayer(_)
+            | WindComponent::PowerLaw(_)
+            | WindComponent::Tabulated(_)
+            | WindComponent::Gust(_) => true,
+        });
+        let altitude = match self.altitude_reference {
+            AltitudeReference::Ellipsoid => true,
+            AltitudeReference::Geoid(_) => false,
+        };
+        gravity && atmosphere && wind && altitude && self.turbulence.is_none()
     }
 
     /// Whether any component needs the latitude and longitude angles (not only their sines
