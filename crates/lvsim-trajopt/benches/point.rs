@@ -108,6 +108,7 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("hessian_active", |b| {
         b.iter(|| {
             m.hessian_active(
+                None,
                 active,
                 black_box(&z),
                 2000.0,
@@ -130,6 +131,7 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("hessian_tape_all_inputs", |b| {
         b.iter(|| {
             m.hessian_active(
+                None,
                 all,
                 black_box(&z),
                 2000.0,
@@ -178,6 +180,7 @@ fn delta3(c: &mut Criterion) {
     grp.bench_function("hessian_active", |b| {
         b.iter(|| {
             m.hessian_active(
+                None,
                 active,
                 black_box(&z),
                 900.0,
