@@ -94,7 +94,7 @@
 //! boundary rows by their bounds' magnitude, the objective by its value at the guess (or the
 //! problem's `objective_scale`). IPOPT's own gradient-based scaling then acts on top.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use crate::collocation::{Method, PointSpec, discretize};
 use crate::model::{Dims, InputMask, ModelError};
@@ -452,14 +452,17 @@ pub struct Transcription<'p> {
 }
 
 struct Builder {
-    map: HashMap<(usize, usize), usize>,
+    /// Entry index by (row, column). Fx hashing (rustc's, not DoS-resistant: the keys are
+    /// the transcription's own indices) instead of the standard SipHash: 1.0 % fewer
+    /// instructions for a whole shuttle solve at N = 100 and at N = 400 (cachegrind).
+    map: FxHashMap<(usize, usize), usize>,
     entries: Vec<(usize, usize)>,
 }
 
 impl Builder {
     fn new() -> Self {
         Self {
-            map: HashMap::new(),
+            map: FxHashMap::default(),
             entries: Vec::new(),
         }
     }
