@@ -819,16 +819,14 @@ mod tests {
             .iter()
             .map(|n| c.register(n).unwrap())
             .collect();
-        let rows = (0..50)
-            .map(|k| {
-                let t = t_start + f64::from(k);
-                let mut r = c.record();
-                r.set(ids[0], t);
-                r.set(ids[1], altitude0 - 100.0 * t);
-                r.set(ids[2], (10.0 * t + 180.0).rem_euclid(360.0) - 180.0);
-                r
-            })
-            .collect();
+        let mut rows = lvsim::output::Rows::for_catalogue(&c);
+        for k in 0..50 {
+            let t = t_start + f64::from(k);
+            let mut r = rows.push();
+            r.set(ids[0], t);
+            r.set(ids[1], altitude0 - 100.0 * t);
+            r.set(ids[2], (10.0 * t + 180.0).rem_euclid(360.0) - 180.0);
+        }
         RunResult {
             catalogue: c,
             rows,

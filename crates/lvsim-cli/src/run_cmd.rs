@@ -163,7 +163,7 @@ pub fn run_case(a: &RunArgs) -> Result<(), RunCmdError> {
             .catalogue
             .names()
             .iter()
-            .zip(r.values())
+            .zip(r)
             .map(|(n, v)| {
                 format!(
                     "    {}: {}",

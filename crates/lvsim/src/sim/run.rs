@@ -31,7 +31,7 @@ use crate::kinematics::attitude::EulerAngles;
 use crate::math::frames::{Body, Ned};
 use crate::math::table::Table1;
 use crate::math::{Quat, Vec3};
-use crate::output::{Catalogue, Record, SignalId};
+use crate::output::{Catalogue, RowMut, Rows, SignalId};
 use crate::vehicle::aero::MAX_SURFACES;
 use crate::vehicle::propulsion::Rcs;
 
@@ -578,7 +578,7 @@ pub struct RunResult {
     /// Signal names (with units), column order of `rows`.
     pub catalogue: Catalogue,
     /// Sampled outputs.
-    pub rows: Vec<Record>,
+    pub rows: Rows,
     /// Events that fired.
     pub events: Vec<EventRecord>,
     /// Final status.
@@ -596,6 +596,9 @@ pub struct RunResult {
 /// Output signal ids.
 struct Signals {
     ids: Vec<SignalId>,
+    /// Whether `ids` are `0, 1, …` (the catalogue registers [`SIGNALS`] first): a row's
+    /// built-in signals are then copied as one block.
+    ids_leading: bool,
     /// `delta_<surface>_deg`: surface name and id (the aerodynamic components' signals).
     surfaces: Vec<(String, SignalId)>,
     /// `<tank>_propellant_kg`: tank name and id (the tanks' signals).
@@ -647,7 +650,7 @@ const SIGNALS: [&str; 40] = [
 
 fn catalogue(mission: &Mission) -> (Catalogue, Signals) {
     let mut c = Catalogue::new();
-    let ids = SIGNALS
+    let ids: Vec<SignalId> = SIGNALS
         .iter()
         .map(|n| c.register(n).unwrap_or(SignalId(usize::MAX)))
         .collect();
@@ -678,10 +681,12 @@ fn catalogue(mission: &Mission) -> (Catalogue, Signals) {
             }
         }
     }
+    let ids_leading = ids.iter().enumerate().all(|(k, id)| id.0 == k);
     (
         c,
         Signals {
             ids,
+            ids_leading,
             surfaces,
             tanks,
         },
@@ -1133,10 +1138,11 @@ struct RowContext<'a> {
     rcs_duty: Option<[f64; MAX_RCS_THRUSTERS]>,
 }
 
+/// Appends the row at `(t, x)` to `rows` (nothing on an error).
 fn write_row<const N: usize, M: Model<N>>(
+    rows: &mut Rows,
     m: &M,
     sig: &Signals,
-    cat: &Catalogue,
     law: &ControlLaw,
     t: f64,
     t_phase0: f64,
@@ -1144,17 +1150,25 @@ fn write_row<const N: usize, M: Model<N>>(
     x: &SVector<f64, N>,
     ctx: &RowContext<'_>,
     evaluated: Option<&Evaluation>,
-) -> Result<Record, StepError> {
+) -> Result<(), StepError> {
     let v = match evaluated {
         Some(ev) => signals_of_evaluation(m, t, phase, x, ev),
         None => signal_values(m, law, t, t_phase0, phase, x, ctx.gust_n, ctx.rcs_duty)?,
     };
-    let mut r = cat.record();
-    for (id, val) in sig.ids.iter().zip(&v) {
-        r.set(*id, *val);
+    let mut r = rows.push();
+    match r.values_mut().get_mut(..v.len()) {
+        Some(block) if sig.ids_leading => block.copy_from_slice(&v),
+        _ => {
+            for (id, val) in sig.ids.iter().zip(&v) {
+                r.set(*id, *val);
+            }
+        }
     }
-    if !sig.surfaces.is_empty() {
-        surface_columns(m, sig, law, t, t_phase0, x, ctx, &mut r)?;
+    if !sig.surfaces.is_empty()
+        && let Err(e) = surface_columns(m, sig, law, t, t_phase0, x, ctx, &mut r)
+    {
+        rows.pop();
+        return Err(e);
     }
     for (name, id) in &sig.tanks {
         let attached = ctx
@@ -1174,7 +1188,7 @@ fn write_row<const N: usize, M: Model<N>>(
         };
         r.set(*id, v);
     }
-    Ok(r)
+    Ok(())
 }
 
 /// The surface deflections of a row as flown (commanded, or steered by the surface attitude
@@ -1189,7 +1203,7 @@ fn surface_columns<const N: usize, M: Model<N>>(
     t_phase0: f64,
     x: &SVector<f64, N>,
     ctx: &RowContext<'_>,
-    r: &mut Record,
+    r: &mut RowMut<'_>,
 ) -> Result<(), StepError> {
     let mut c = law.controls_at(m.env(), t, t - t_phase0, x.as_slice())?;
     if c.hold == AttitudeHold::Surfaces {
@@ -1534,7 +1548,7 @@ where
     M: Model<N>,
 {
     let (cat, sig) = catalogue(mission);
-    let mut rows = Vec::new();
+    let mut rows = Rows::for_catalogue(&cat);
     let mut events = Vec::new();
     let mut separations = Vec::new();
     let mut x = x0;
@@ -1576,7 +1590,7 @@ where
         let t_phase0 = t;
         rcs_held.set(None);
         // Records one output row (and reports progress); a failure is the run's status.
-        let mut record = |rows: &mut Vec<Record>,
+        let mut record = |rows: &mut Rows,
                           model: &M,
                           ctx: &RowContext<'_>,
                           t: f64,
@@ -1585,10 +1599,10 @@ where
                           x: &SVector<f64, N>,
                           evaluated: Option<&Evaluation>|
          -> Result<(), String> {
-            let r = write_row(
+            write_row(
+                rows,
                 model,
                 &sig,
-                &cat,
                 &phase.controls,
                 t,
                 t_phase0,
@@ -1598,7 +1612,6 @@ where
                 evaluated,
             )
             .map_err(|e| e.to_string())?;
-            rows.push(r);
             progress(t);
             Ok(())
         };
@@ -2025,19 +2038,19 @@ impl RunResult {
         match columns {
             None => {
                 w.write_record(self.catalogue.names())?;
-                for r in &self.rows {
-                    w.write_record(r.values().iter().map(|v| format!("{v:.15e}")))?;
+                for r in self.rows.iter() {
+                    w.write_record(r.iter().map(|v| format!("{v:.15e}")))?;
                 }
             }
             Some(cols) => {
                 let ids: Vec<Option<SignalId>> =
                     cols.iter().map(|c| self.catalogue.id(c).ok()).collect();
                 w.write_record(cols)?;
-                for r in &self.rows {
-                    w.write_record(
-                        ids.iter()
-                            .map(|id| format!("{:.15e}", id.map_or(f64::NAN, |i| r.get(i)))),
-                    )?;
+                for r in self.rows.iter() {
+                    w.write_record(ids.iter().map(|id| {
+                        let v = id.and_then(|i| r.get(i.0)).copied();
+                        format!("{:.15e}", v.unwrap_or(f64::NAN))
+                    }))?;
                 }
             }
         }
@@ -2048,7 +2061,7 @@ impl RunResult {
     /// Column of signal `name` over all rows.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let id = self.catalogue.id(name).ok()?;
-        Some(self.rows.iter().map(|r| r.get(id)).collect())
+        Some(self.rows.column(id))
     }
 }
 
