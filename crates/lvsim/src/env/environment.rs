@@ -181,6 +181,10 @@ impl Environment {
     /// ([`Atmosphere::check_altitude`], so the evaluation fails where `evaluate` would);
     /// `gravity_n` (gravitation plus the centrifugal term, which the dynamics forms itself
     /// in E) is NaN; everything else is identical.
+    ///
+    /// Inlined into the derivative: the sample is then built where it is used instead of
+    /// being returned (and copied) through memory on every evaluation.
+    #[inline(always)]
     pub fn evaluate_for_rates<S: Scalar>(
         &self,
         t_s: S,

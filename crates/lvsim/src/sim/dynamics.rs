@@ -430,6 +430,7 @@ impl BodyConfig {
 
     /// The dry structure of a body that is one stage without loaded tanks (a brick, a ball, a
     /// coasting stage), whose mass properties are its own.
+    #[inline]
     fn lone_dry_structure(&self) -> Option<&MassProperties<f64>> {
         let [st] = self.stages.as_slice() else {
             return None;
@@ -462,15 +463,26 @@ impl BodyConfig {
     }
 
     /// Mass properties at burning-tank propellant `m_prop` (kg).
+    #[inline(always)]
     pub fn mass_properties<S: Scalar>(
         &self,
         m_prop: S,
     ) -> Result<MassProperties<S>, DynamicsError> {
         // A single dry structure without loaded tanks (a brick, a ball, a coasting stage):
         // its own properties, without composing (equal to the composite up to round-off).
+        // Inlined, so that this common case costs no call and no copy of the result.
         if let Some(dry) = self.lone_dry_structure() {
             return Ok(lift_props(dry));
         }
+        self.composite_mass_properties(m_prop)
+    }
+
+    /// [`BodyConfig::mass_properties`] of a body of several parts, composed.
+    #[inline(never)]
+    fn composite_mass_properties<S: Scalar>(
+        &self,
+        m_prop: S,
+    ) -> Result<MassProperties<S>, DynamicsError> {
         // Allocation-free: parts on the stack (dry structures and loaded tanks).
         let mut parts: [MassProperties<S>; MAX_MASS_PARTS] =
             [lift_props(&MassProperties::<f64>::ZERO); MAX_MASS_PARTS];

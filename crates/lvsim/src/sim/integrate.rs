@@ -503,11 +503,17 @@ pub(crate) fn same_bits<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>
 }
 
 /// Index of the first non-finite component, if any. The common all-finite case is one
-/// branch-free pass (`Σ cᵢ·0` is 0 exactly when every cᵢ is finite, NaN otherwise), the search
-/// only runs when it is not.
+/// branch-free pass (`Σ cᵢ·0` is 0 exactly when every cᵢ is finite, NaN otherwise: any order
+/// of summation gives that answer), in two interleaved sums, even and odd components, which
+/// the compiler turns into packed operations instead of one serial chain; the search only
+/// runs when the sum is not 0.
 #[inline(always)]
 fn first_non_finite<const N: usize>(v: &SVector<f64, N>) -> Option<usize> {
-    if v.iter().fold(0.0, |acc, c| acc + c * 0.0) == 0.0 {
+    let mut acc = [0.0; 2];
+    for (k, c) in v.iter().enumerate() {
+        acc[k & 1] += c * 0.0;
+    }
+    if acc[0] + acc[1] == 0.0 {
         return None;
     }
     v.iter().position(|c| !c.is_finite())

@@ -807,8 +807,9 @@ impl AeroModel {
     }
 
     /// As [`AeroModel::evaluate`], with T_BW given for a build-up
-    /// ([`AeroDatabase::evaluate_in`]; a DAVE-ML model builds its own).
-    #[inline]
+    /// ([`AeroDatabase::evaluate_in`]; a DAVE-ML model builds its own). Inlined into the
+    /// derivative (no copy of the output through memory per evaluation).
+    #[inline(always)]
     pub fn evaluate_in<S: Scalar>(
         &self,
         i: &AeroInput<S>,

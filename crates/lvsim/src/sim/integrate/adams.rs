@@ -193,6 +193,7 @@ impl<const N: usize> Adams<N> {
         &self.xg[self.gi]
     }
 
+    #[inline(always)]
     fn continues(&self, t: f64, x: &SVector<f64, N>) -> bool {
         let (tl, xl) = match &self.last {
             Last::None => return false,

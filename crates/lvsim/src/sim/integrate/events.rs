@@ -296,6 +296,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     ///
     /// # Errors
     /// [`EventError::NonFinite`] if an event function is not finite.
+    #[inline(always)]
     pub fn quick<G>(
         &mut self,
         t0: f64,
@@ -447,6 +448,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     }
 }
 
+#[inline(always)]
 fn eval_g<const N: usize, const M: usize, G>(
     g: &mut G,
     t: f64,
