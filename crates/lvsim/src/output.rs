@@ -206,6 +206,16 @@ impl Rows {
         RowMut(&mut self.values[start..])
     }
 
+    /// Appends a row whose first signals (ids `0 .. leading.len()`) are `leading` and the
+    /// rest NaN, and returns it for writing the rest (values beyond the width are dropped).
+    pub fn push_leading(&mut self, leading: &[f64]) -> RowMut<'_> {
+        let start = self.values.len();
+        let n = leading.len().min(self.width);
+        self.values.extend_from_slice(&leading[..n]);
+        self.values.resize(start + self.width, f64::NAN);
+        RowMut(&mut self.values[start..])
+    }
+
     /// Removes the last row (e.g. one whose writing failed).
     pub fn pop(&mut self) {
         let n = self.values.len().saturating_sub(self.width);
@@ -232,12 +242,6 @@ impl RowMut<'_> {
         if let Some(v) = self.0.get_mut(id.0) {
             *v = value;
         }
-    }
-
-    /// The row's values, in id order.
-    #[inline]
-    pub fn values_mut(&mut self) -> &mut [f64] {
-        self.0
     }
 }
 
@@ -285,6 +289,12 @@ mod tests {
         assert_eq!(rows.iter().count(), 2);
         rows.pop();
         assert_eq!(rows.len(), 1);
+        rows.push_leading(&[6.0]).set(b, 7.0);
+        assert_eq!(rows.last(), Some(&[6.0, 7.0][..]));
+        rows.push_leading(&[1.0, 2.0, 3.0]);
+        assert_eq!(rows.last(), Some(&[1.0, 2.0][..]));
+        rows.pop();
+        rows.pop();
         let mut rec = c.record();
         rec.set(a, 5.0);
         rows.push_record(&rec);

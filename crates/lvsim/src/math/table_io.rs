@@ -144,6 +144,24 @@ impl AnyTable {
             AnyTable::D5(t) => t.eval([x[0], x[1], x[2], x[3], x[4]]),
         }
     }
+
+    /// As [`AnyTable::eval`] at the coordinates `coordinate(k)`, `k < dims()`: only those
+    /// are computed (a caller that derives them from other quantities computes none for
+    /// axes the table does not have).
+    #[inline]
+    pub fn eval_with<S: Scalar>(
+        &self,
+        mut coordinate: impl FnMut(usize) -> S,
+    ) -> Result<S, TableError> {
+        let mut c = |k| coordinate(k);
+        match self {
+            AnyTable::D1(t) => t.eval([c(0)]),
+            AnyTable::D2(t) => t.eval([c(0), c(1)]),
+            AnyTable::D3(t) => t.eval([c(0), c(1), c(2)]),
+            AnyTable::D4(t) => t.eval([c(0), c(1), c(2), c(3)]),
+            AnyTable::D5(t) => t.eval([c(0), c(1), c(2), c(3), c(4)]),
+        }
+    }
 }
 
 /// Reads a long-format CSV whose header must be exactly `axis_columns` then `value_column`.

@@ -458,10 +458,14 @@ where
 {
     let mut t = t0;
     let mut x = *x0;
+    // After the first step every step starts at exactly the end of the last (its time and
+    // state, read back from the integrator), where the integrator's history and the
+    // detector's stored values are: their continuation tests are not repeated.
+    let mut continuing = false;
     while t < t1 {
-        match integrator.step_lazy(sys, t, &x, t1)? {
+        match integrator.step_lazy_from(sys, t, &x, t1, continuing)? {
             adams::AdamsStep::Grid { t1: tn } => {
-                if events.quick(t, &x, tn, integrator.last_grid_state(), g)? {
+                if events.quick_from(t, &x, tn, integrator.last_grid_state(), g, continuing)? {
                     let step = Step {
                         t0: t,
                         h: tn - t,
@@ -485,6 +489,7 @@ where
                 x = step.x1;
             }
         }
+        continuing = true;
     }
     Ok(Outcome::Reached { t, x })
 }

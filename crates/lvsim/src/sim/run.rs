@@ -993,6 +993,7 @@ impl Model<14> for SixDof {
     }
 }
 
+#[inline]
 fn event_value(
     signal: EventSignal,
     t: f64,
@@ -1030,6 +1031,7 @@ impl AltitudeCache {
     fn key(r_e: &Vec3<crate::math::frames::Ecef>) -> [u64; 3] {
         [r_e.x().to_bits(), r_e.y().to_bits(), r_e.z().to_bits()]
     }
+    #[inline]
     fn get(&self, r_e: &Vec3<crate::math::frames::Ecef>) -> Option<f64> {
         self.0
             .get()
@@ -1155,15 +1157,15 @@ fn write_row<const N: usize, M: Model<N>>(
         Some(ev) => signals_of_evaluation(m, t, phase, x, ev),
         None => signal_values(m, law, t, t_phase0, phase, x, ctx.gust_n, ctx.rcs_duty)?,
     };
-    let mut r = rows.push();
-    match r.values_mut().get_mut(..v.len()) {
-        Some(block) if sig.ids_leading => block.copy_from_slice(&v),
-        _ => {
-            for (id, val) in sig.ids.iter().zip(&v) {
-                r.set(*id, *val);
-            }
+    let mut r = if sig.ids_leading {
+        rows.push_leading(&v)
+    } else {
+        let mut r = rows.push();
+        for (id, val) in sig.ids.iter().zip(&v) {
+            r.set(*id, *val);
         }
-    }
+        r
+    };
     if !sig.surfaces.is_empty()
         && let Err(e) = surface_columns(m, sig, law, t, t_phase0, x, ctx, &mut r)
     {
@@ -1644,16 +1646,18 @@ where
         directions[MAX_EVENTS - 1] = Direction::Falling; // ground impact
         let mut detector = EventDetector::<N, MAX_EVENTS>::new(directions);
         let alt_cache = AltitudeCache::default();
-        let ends = &phase.ends;
+        // The phase's events as (signal, threshold), the slots they fill.
+        let watched: Vec<(EventSignal, f64)> = phase
+            .ends
+            .iter()
+            .take(MAX_EVENTS - 1)
+            .map(|e| (e.signal, e.threshold))
+            .collect();
         let mut g = |tt: f64, xx: &SVector<f64, N>, out: &mut [f64; MAX_EVENTS]| {
             // Only the phase's events; the other slots are off (their values stay 0).
-            for (slot, end) in out.iter_mut().zip(ends.iter()).take(MAX_EVENTS - 1) {
-                *slot = match end {
-                    EndEvent {
-                        signal: EventSignal::Signal(i),
-                        threshold,
-                        ..
-                    } => {
+            for (slot, &(signal, threshold)) in out.iter_mut().zip(&watched) {
+                *slot = match signal {
+                    EventSignal::Signal(i) => {
                         // A failed evaluation gives NaN, which stops the run with a named
                         // event error rather than missing the event.
                         signal_values(
@@ -1666,18 +1670,11 @@ where
                             gust.get(),
                             rcs_held.get(),
                         )
-                        .map_or(f64::NAN, |v| v[*i] - threshold)
+                        .map_or(f64::NAN, |v| v[i] - threshold)
                     }
-                    e => {
-                        event_value(
-                            e.signal,
-                            tt,
-                            t_phase0,
-                            xx.as_slice(),
-                            env,
-                            prop_index,
-                            &alt_cache,
-                        ) - e.threshold
+                    s => {
+                        event_value(s, tt, t_phase0, xx.as_slice(), env, prop_index, &alt_cache)
+                            - threshold
                     }
                 };
             }

@@ -536,11 +536,13 @@ impl AeroDatabase {
     fn lookup<S: Scalar>(&self, t: &Term, i: &AeroInput<S>, flap: S) -> Result<S, AeroError> {
         match &t.source {
             TermSource::Table { table, axes } => {
-                let mut x = [S::c(0.0); 5];
-                for (slot, a) in x.iter_mut().zip(axes) {
-                    *slot = self.var(a.var, i, flap) * a.scale;
-                }
-                table.eval(&x).map_err(|source| AeroError::Lookup {
+                // Only the table's own coordinates are computed (no loop over the axes, in
+                // which the compiler would compute every variable for every axis).
+                let x = |k: usize| {
+                    axes.get(k)
+                        .map_or(S::c(0.0), |a| self.var(a.var, i, flap) * a.scale)
+                };
+                table.eval_with(x).map_err(|source| AeroError::Lookup {
                     database: self.name.clone(),
                     term: t.name.clone(),
                     source,

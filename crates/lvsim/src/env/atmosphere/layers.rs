@@ -32,8 +32,11 @@ pub(crate) struct Layer {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct LayerTable<const N: usize> {
     layers: [Layer; N],
-    /// Hydrostatic constant g₀/R (R the specific gas constant, g₀M₀/R* in US76), K/m′.
-    g0_over_r: f64,
+    /// Per layer, the constant of its pressure law with the hydrostatic constant g₀/R (R the
+    /// specific gas constant, g₀M₀/R* in US76), formed once: −g₀/(R T_M,b) (1/m′) for an
+    /// isothermal layer, the exponent g₀/(R L_b) otherwise (the same quotients [`Self::eval`]
+    /// would form per call, so the same values).
+    pressure_constant: [f64; N],
 }
 
 impl<const N: usize> LayerTable<N> {
@@ -74,7 +77,17 @@ impl<const N: usize> LayerTable<N> {
                 p_base: p_b,
             };
         }
-        Self { layers, g0_over_r }
+        let pressure_constant = layers.map(|l| {
+            if l.lapse == 0.0 {
+                -g0_over_r / l.t_base
+            } else {
+                g0_over_r / l.lapse
+            }
+        });
+        Self {
+            layers,
+            pressure_constant,
+        }
     }
 
     /// The layers (base values as computed).
@@ -100,21 +113,23 @@ impl<const N: usize> LayerTable<N> {
     #[inline]
     pub(crate) fn eval<S: Scalar>(&self, h: S) -> (S, S) {
         let hv = h.value();
-        let mut layer = &self.layers[0];
-        for l in &self.layers[1..] {
+        let mut b = 0;
+        for (k, l) in self.layers.iter().enumerate().skip(1) {
             if hv >= l.h_base {
-                layer = l;
+                b = k;
             } else {
                 break;
             }
         }
+        let layer = &self.layers[b];
+        let c = self.pressure_constant[b];
         let dh = h - layer.h_base;
         if layer.lapse == 0.0 {
-            let p = (dh * (-self.g0_over_r / layer.t_base)).exp() * layer.p_base;
+            let p = (dh * c).exp() * layer.p_base;
             (S::c(layer.t_base), p)
         } else {
             let t = dh * layer.lapse + layer.t_base;
-            let p = (t.recip() * layer.t_base).powf(self.g0_over_r / layer.lapse) * layer.p_base;
+            let p = (t.recip() * layer.t_base).powf(c) * layer.p_base;
             (t, p)
         }
     }

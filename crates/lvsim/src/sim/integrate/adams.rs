@@ -247,13 +247,30 @@ impl<const N: usize> Adams<N> {
         x: &SVector<f64, N>,
         t_end: f64,
     ) -> Result<AdamsStep<N>, IntegrateError<S::Error, N>> {
+        self.step_lazy_from(sys, t, x, t_end, false)
+    }
+
+    /// [`Adams::step_lazy`]; with `continuing`, the caller passes exactly the end time and
+    /// state of the last step this integrator returned (read from it, as
+    /// `integrate_to_event_adams` does after its first step), so the continuation test —
+    /// which would pass — is not made.
+    #[inline(always)]
+    pub(crate) fn step_lazy_from<S: OdeSystem<N>>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &SVector<f64, N>,
+        t_end: f64,
+        continuing: bool,
+    ) -> Result<AdamsStep<N>, IntegrateError<S::Error, N>> {
         // The request checks of `check_request`; a continuing state is bitwise the last
         // step's end, which was checked finite when it was computed.
         if !(t.is_finite() && t_end.is_finite() && t < t_end) {
             return Err(IntegrateError::InvalidRequest { t, t_end });
         }
         let h = self.h;
-        if !self.continues(t, x) {
+        debug_assert!(!continuing || self.continues(t, x));
+        if !(continuing || self.continues(t, x)) {
             if first_non_finite(x).is_some() {
                 return Err(IntegrateError::InvalidRequest { t, t_end });
             }

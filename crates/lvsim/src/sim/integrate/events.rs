@@ -308,10 +308,36 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     where
         G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
     {
+        self.quick_from(t0, x0, t1, x1, g, false)
+    }
+
+    /// [`EventDetector::quick`]; with `continuing`, the caller's step starts at exactly the
+    /// end of the last step this detector examined without an event (`integrate_to_event_adams`
+    /// after its first step), where the stored values are, so their state is not compared.
+    #[inline(always)]
+    pub(crate) fn quick_from<G>(
+        &mut self,
+        t0: f64,
+        x0: &SVector<f64, N>,
+        t1: f64,
+        x1: &SVector<f64, N>,
+        g: &mut G,
+        continuing: bool,
+    ) -> Result<bool, EventError>
+    where
+        G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
+    {
         // As `ends`, comparing with the stored start values in place (no copy of them).
         let g1;
+        debug_assert!(
+            !continuing
+                || self
+                    .reference
+                    .as_ref()
+                    .is_some_and(|(t, x, _)| t.to_bits() == t0.to_bits() && same_bits(x, x0))
+        );
         let change = match &self.reference {
-            Some((t, x, g0)) if t.to_bits() == t0.to_bits() && same_bits(x, x0) => {
+            Some((t, x, g0)) if t.to_bits() == t0.to_bits() && (continuing || same_bits(x, x0)) => {
                 g1 = eval_g(g, t1, x1)?;
                 self.sign_change(g0, &g1)
             }
@@ -459,8 +485,13 @@ where
 {
     let mut out = [0.0; M];
     g(t, x, &mut out);
-    // `Σ vᵢ·0` is 0 exactly when every vᵢ is finite: one branch in the common case.
-    if out.iter().fold(0.0, |acc, v| acc + v * 0.0) != 0.0
+    // `Σ vᵢ·0` is 0 exactly when every vᵢ is finite (in any order of summation: two
+    // interleaved sums, for packed operations): one branch in the common case.
+    let mut acc = [0.0; 2];
+    for (k, v) in out.iter().enumerate() {
+        acc[k & 1] += v * 0.0;
+    }
+    if acc[0] + acc[1] != 0.0
         && let Some(index) = out.iter().position(|v| !v.is_finite())
     {
         return Err(EventError::NonFinite {
