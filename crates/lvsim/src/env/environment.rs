@@ -200,7 +200,9 @@ impl Environment {
         }
     }
 
-    #[inline]
+    // Inlined into its callers (the derivative's, through `evaluate_for_rates`): the sample
+    // is built in place rather than returned through memory.
+    #[inline(always)]
     fn evaluate_impl<S: Scalar, const ANGLES: bool, const GRAVITY: bool>(
         &self,
         t_s: S,
@@ -247,12 +249,17 @@ impl Environment {
                 mean_molar_mass: nan,
             }
         };
-        let wind_n = self.wind.wind_ned(&WindInput::with_position(
-            altitude,
-            t_s,
-            geodetic.lat,
-            geodetic.lon,
-        ))? + *gust_n;
+        // Without components the field's sum is its zero start (no call).
+        let wind_n = if self.wind.components().is_empty() {
+            Vec3::zeros()
+        } else {
+            self.wind.wind_ned(&WindInput::with_position(
+                altitude,
+                t_s,
+                geodetic.lat,
+                geodetic.lon,
+            ))?
+        } + *gust_n;
         Ok(EnvironmentSample {
             earth_rotation_angle: alpha_e,
             geodetic,

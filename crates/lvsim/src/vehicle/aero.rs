@@ -617,8 +617,9 @@ impl AeroDatabase {
 
     /// As [`AeroDatabase::evaluate`], with T_BW given (`Some`: the wind frame of `i.alpha`,
     /// `i.beta`, e.g. from [`crate::kinematics::transforms::t_bw_from_v_air_body`]) instead of
-    /// built from the angles.
-    #[inline]
+    /// built from the angles. Inlined into the derivative (no copy of the output through
+    /// memory per evaluation).
+    #[inline(always)]
     pub fn evaluate_in<S: Scalar>(
         &self,
         i: &AeroInput<S>,

@@ -226,6 +226,7 @@ fn hermite<S: Scalar>(i: usize, z: S, y: &[f64; upper::N], dy: &[f64; upper::N])
 }
 
 impl Atmosphere for Us76 {
+    #[inline]
     fn eval<S: Scalar>(
         &self,
         input: &AtmosphereInput<S>,
