@@ -770,11 +770,14 @@ impl<'a, M, const N: usize> Sys<'a, M, N> {
         }
     }
 
-    /// The evaluation kept for a row at `(t, x)` (see `row_t`), if one was made there.
-    fn take_row_evaluation(&mut self, t: f64, x: &SVector<f64, N>) -> Option<Evaluation> {
-        let (ts, xs, ev) = self.row_stash.take()?;
-        let same = ts.to_bits() == t.to_bits() && super::integrate::same_bits(&xs, x);
-        same.then_some(ev)
+    /// The evaluation kept for a row at `(t, x)` (see `row_t`), if one was made there; read
+    /// in place (not moved out of the stash), and handed out once: the stash is spent by
+    /// the call either way (its time becomes NaN, which matches no time).
+    fn take_row_evaluation(&mut self, t: f64, x: &SVector<f64, N>) -> Option<&Evaluation> {
+        let (ts, xs, ev) = self.row_stash.as_mut()?;
+        let same = ts.to_bits() == t.to_bits() && super::integrate::same_bits(xs, x);
+        *ts = f64::NAN;
+        same.then_some(&*ev)
     }
 }
 
@@ -1729,16 +1732,9 @@ where
                     Some((xp, ev)) => (xp, Some(ev)),
                     None => (x, None),
                 };
-                if let Err(reason) = record(
-                    &mut rows,
-                    &model,
-                    &ctx,
-                    t,
-                    t_phase0,
-                    pi,
-                    &x_row,
-                    evaluated.as_ref(),
-                ) {
+                if let Err(reason) =
+                    record(&mut rows, &model, &ctx, t, t_phase0, pi, &x_row, evaluated)
+                {
                     status = Status::Failed { t, reason };
                     break 'phases;
                 }
@@ -2105,7 +2101,7 @@ mod tests {
             "another time"
         );
         sys.derivative(t, &x).unwrap();
-        let ev = sys.take_row_evaluation(t, &x).unwrap();
+        let ev = *sys.take_row_evaluation(t, &x).unwrap();
         assert!(sys.take_row_evaluation(t, &x).is_none(), "handed out once");
         let kept = signals_of_evaluation(&model, t, 0, &x, &ev);
         let fresh = signal_values(&model, law, t, 0.0, 0, &x, gust.get(), None).unwrap();

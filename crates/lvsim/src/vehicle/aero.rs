@@ -574,7 +574,9 @@ impl AeroDatabase {
         }
     }
 
-    /// Build-up of the six coefficients (eq. 35, with eqs. 37–38 for flap terms).
+    /// Build-up of the six coefficients (eq. 35, with eqs. 37–38 for flap terms). Inlined
+    /// into [`AeroDatabase::evaluate_in`] (and so into the derivative).
+    #[inline(always)]
     pub fn coefficients<S: Scalar>(&self, i: &AeroInput<S>) -> Result<[S; 6], AeroError> {
         let mut c = [S::c(0.0); 6];
         let zero = S::c(0.0);
