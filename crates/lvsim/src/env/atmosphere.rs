@@ -362,7 +362,8 @@ impl AtmosphereModel {
 }
 
 impl Atmosphere for AtmosphereModel {
-    #[inline]
+    // Inlined into the environment evaluation: the dispatch costs no call per evaluation.
+    #[inline(always)]
     fn eval<S: Scalar>(
         &self,
         input: &AtmosphereInput<S>,

@@ -379,7 +379,9 @@ impl GravityField {
 }
 
 impl GravityModel for GravityField {
-    #[inline]
+    // Inlined into the environment evaluation (so into the derivative) with the zonal
+    // models below: no call per evaluation.
+    #[inline(always)]
     fn gravitation<S: Scalar>(&self, r_e: &Vec3<Ecef, S>) -> Vec3<Ecef, S> {
         match self {
             GravityField::PointMass(m) => m.gravitation(r_e),

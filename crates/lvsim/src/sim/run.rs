@@ -996,7 +996,7 @@ impl Model<14> for SixDof {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn event_value(
     signal: EventSignal,
     t: f64,
@@ -1034,7 +1034,7 @@ impl AltitudeCache {
     fn key(r_e: &Vec3<crate::math::frames::Ecef>) -> [u64; 3] {
         [r_e.x().to_bits(), r_e.y().to_bits(), r_e.z().to_bits()]
     }
-    #[inline]
+    #[inline(always)]
     fn get(&self, r_e: &Vec3<crate::math::frames::Ecef>) -> Option<f64> {
         self.0
             .get()

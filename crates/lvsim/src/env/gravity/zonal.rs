@@ -90,7 +90,7 @@ fn j2_terms<S: Scalar>(mu: f64, rr: f64, j2: f64, r_e: &Vec3<Ecef, S>) -> (Vec3<
 }
 
 impl GravityModel for ZonalJ2 {
-    #[inline]
+    #[inline(always)]
     fn gravitation<S: Scalar>(&self, r_e: &Vec3<Ecef, S>) -> Vec3<Ecef, S> {
         j2_terms(self.mu_m3_s2, self.radius_m, self.j2, r_e).0
     }
