@@ -181,6 +181,10 @@ impl Environment {
     /// ([`Atmosphere::check_altitude`], so the evaluation fails where `evaluate` would);
     /// `gravity_n` (gravitation plus the centrifugal term, which the dynamics forms itself
     /// in E) is NaN; everything else is identical.
+    ///
+    /// Inlined into the derivative: the sample is then built where it is used instead of
+    /// being returned (and copied) through memory on every evaluation.
+    #[inline(always)]
     pub fn evaluate_for_rates<S: Scalar>(
         &self,
         t_s: S,
@@ -196,7 +200,9 @@ impl Environment {
         }
     }
 
-    #[inline]
+    // Inlined into its callers (the derivative's, through `evaluate_for_rates`): the sample
+    // is built in place rather than returned through memory.
+    #[inline(always)]
     fn evaluate_impl<S: Scalar, const ANGLES: bool, const GRAVITY: bool>(
         &self,
         t_s: S,
@@ -243,12 +249,17 @@ impl Environment {
                 mean_molar_mass: nan,
             }
         };
-        let wind_n = self.wind.wind_ned(&WindInput::with_position(
-            altitude,
-            t_s,
-            geodetic.lat,
-            geodetic.lon,
-        ))? + *gust_n;
+        // Without components the field's sum is its zero start (no call).
+        let wind_n = if self.wind.components().is_empty() {
+            Vec3::zeros()
+        } else {
+            self.wind.wind_ned(&WindInput::with_position(
+                altitude,
+                t_s,
+                geodetic.lat,
+                geodetic.lon,
+            ))?
+        } + *gust_n;
         Ok(EnvironmentSample {
             earth_rotation_angle: alpha_e,
             geodetic,

@@ -458,10 +458,14 @@ where
 {
     let mut t = t0;
     let mut x = *x0;
+    // After the first step every step starts at exactly the end of the last (its time and
+    // state, read back from the integrator), where the integrator's history and the
+    // detector's stored values are: their continuation tests are not repeated.
+    let mut continuing = false;
     while t < t1 {
-        match integrator.step_lazy(sys, t, &x, t1)? {
+        match integrator.step_lazy_from(sys, t, &x, t1, continuing)? {
             adams::AdamsStep::Grid { t1: tn } => {
-                if events.quick(t, &x, tn, integrator.last_grid_state(), g)? {
+                if events.quick_from(t, &x, tn, integrator.last_grid_state(), g, continuing)? {
                     let step = Step {
                         t0: t,
                         h: tn - t,
@@ -485,6 +489,7 @@ where
                 x = step.x1;
             }
         }
+        continuing = true;
     }
     Ok(Outcome::Reached { t, x })
 }
@@ -503,11 +508,17 @@ pub(crate) fn same_bits<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>
 }
 
 /// Index of the first non-finite component, if any. The common all-finite case is one
-/// branch-free pass (`Σ cᵢ·0` is 0 exactly when every cᵢ is finite, NaN otherwise), the search
-/// only runs when it is not.
+/// branch-free pass (`Σ cᵢ·0` is 0 exactly when every cᵢ is finite, NaN otherwise: any order
+/// of summation gives that answer), in two interleaved sums, even and odd components, which
+/// the compiler turns into packed operations instead of one serial chain; the search only
+/// runs when the sum is not 0.
 #[inline(always)]
 fn first_non_finite<const N: usize>(v: &SVector<f64, N>) -> Option<usize> {
-    if v.iter().fold(0.0, |acc, c| acc + c * 0.0) == 0.0 {
+    let mut acc = [0.0; 2];
+    for (k, c) in v.iter().enumerate() {
+        acc[k & 1] += c * 0.0;
+    }
+    if acc[0] + acc[1] == 0.0 {
         return None;
     }
     v.iter().position(|c| !c.is_finite())

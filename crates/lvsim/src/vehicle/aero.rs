@@ -536,11 +536,13 @@ impl AeroDatabase {
     fn lookup<S: Scalar>(&self, t: &Term, i: &AeroInput<S>, flap: S) -> Result<S, AeroError> {
         match &t.source {
             TermSource::Table { table, axes } => {
-                let mut x = [S::c(0.0); 5];
-                for (slot, a) in x.iter_mut().zip(axes) {
-                    *slot = self.var(a.var, i, flap) * a.scale;
-                }
-                table.eval(&x).map_err(|source| AeroError::Lookup {
+                // Only the table's own coordinates are computed (no loop over the axes, in
+                // which the compiler would compute every variable for every axis).
+                let x = |k: usize| {
+                    axes.get(k)
+                        .map_or(S::c(0.0), |a| self.var(a.var, i, flap) * a.scale)
+                };
+                table.eval_with(x).map_err(|source| AeroError::Lookup {
                     database: self.name.clone(),
                     term: t.name.clone(),
                     source,
@@ -572,7 +574,9 @@ impl AeroDatabase {
         }
     }
 
-    /// Build-up of the six coefficients (eq. 35, with eqs. 37–38 for flap terms).
+    /// Build-up of the six coefficients (eq. 35, with eqs. 37–38 for flap terms). Inlined
+    /// into [`AeroDatabase::evaluate_in`] (and so into the derivative).
+    #[inline(always)]
     pub fn coefficients<S: Scalar>(&self, i: &AeroInput<S>) -> Result<[S; 6], AeroError> {
         let mut c = [S::c(0.0); 6];
         let zero = S::c(0.0);
@@ -615,8 +619,9 @@ impl AeroDatabase {
 
     /// As [`AeroDatabase::evaluate`], with T_BW given (`Some`: the wind frame of `i.alpha`,
     /// `i.beta`, e.g. from [`crate::kinematics::transforms::t_bw_from_v_air_body`]) instead of
-    /// built from the angles.
-    #[inline]
+    /// built from the angles. Inlined into the derivative (no copy of the output through
+    /// memory per evaluation).
+    #[inline(always)]
     pub fn evaluate_in<S: Scalar>(
         &self,
         i: &AeroInput<S>,
@@ -807,8 +812,9 @@ impl AeroModel {
     }
 
     /// As [`AeroModel::evaluate`], with T_BW given for a build-up
-    /// ([`AeroDatabase::evaluate_in`]; a DAVE-ML model builds its own).
-    #[inline]
+    /// ([`AeroDatabase::evaluate_in`]; a DAVE-ML model builds its own). Inlined into the
+    /// derivative (no copy of the output through memory per evaluation).
+    #[inline(always)]
     pub fn evaluate_in<S: Scalar>(
         &self,
         i: &AeroInput<S>,
