@@ -12,7 +12,7 @@
 #   (8 intervals × degree 4 per phase), and its pitch/yaw file's LGR 8 × 4 (see README).
 # Times are the best of REPEAT runs (default 3). "total" = problem set-up + derivative build
 # + solve; "solve" = time inside IPOPT (including the derivative evaluations it calls).
-# Needs python3 (pip installs casadi if missing) and IPOPT (scripts/setup.sh).
+# Needs python3 (pip installs casadi and scipy if missing) and IPOPT (scripts/setup.sh).
 # SKIP_CASADI=1 reuses bench/trajopt/casadi/results.json from an earlier run.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -14,8 +14,12 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../../.." && pwd)"
 py="${PYTHON:-python3}"
 
+# casadi, and scipy for the scripts' forward-simulation check of each optimum.
 if ! "$py" -c 'import casadi' 2>/dev/null; then
     "$py" -m pip install -q casadi
+fi
+if ! "$py" -c 'import scipy' 2>/dev/null; then
+    "$py" -m pip install -q scipy
 fi
 
 tmp="$(mktemp -d)"
