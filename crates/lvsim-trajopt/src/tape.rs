@@ -1123,7 +1123,7 @@ fn jacobian_sweep<const W: usize>(
     });
 }
 
-/// One point's recording kept from a Jacobian evaluation ([`crate::model::PointFunctions::jacobian_keep`], every input a
+/// One point's recording kept from a Jacobian evaluation ([`jacobian_keep`], every input a
 /// variable) for a Hessian evaluation at bitwise the same inputs, which then skips the
 /// recording — IPOPT asks for the constraint Jacobian and then the Lagrangian Hessian at
 /// every iterate. The Jacobian's forward sweep seeds only the inputs some operation or output
