@@ -47,14 +47,6 @@
 //! structural sparsity below. The nightly `std::autodiff` (Enzyme) is not available on
 //! stable Rust.
 //!
-//! **One recording per iterate.** IPOPT asks for the constraint Jacobian and then the
-//! Lagrangian Hessian at the same point; the transcription's Jacobian pass keeps each point's
-//! recording and forward tangents ([`KeptTape`], moved out of the thread's buffers, not
-//! copied) and its Hessian pass runs only the reverse sweep on them (sweeping forward again
-//! when its active inputs are not the ones the tape uses). Whole shuttle solve, N = 100
-//! (cachegrind, one thread): 2.456 → 2.322 G instructions keeping the recording, → 2.279 G
-//! with the tangents (and the Fx-hashed set-up); Delta III HS 20 1.701 → 1.575 G.
-//!
 //! **Vector instructions.** The two sweeps are fixed-width lane loops; they run through
 //! `pulp`'s runtime dispatch, compiled once per instruction set (AVX2 where the CPU has it:
 //! 4 `f64` lanes against SSE2's 2), with bitwise the same results (lane-wise IEEE operations,
