@@ -67,7 +67,7 @@ pub enum ModelError {
 
 /// A set of point inputs (bit `i` set: input `z_i` is active, i.e. seeded in the Hessian
 /// pass). Holds up to [`MAX_POINT_INPUTS`] inputs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct InputMask(pub(crate) u32);
 
 impl InputMask {

@@ -1023,36 +1023,6 @@ macro_rules! by_width {
     };
 }
 
-/// The sweep width [`by_width`] picks for `n` seeded inputs (test `width_for_is_by_width`).
-const fn width_for(n: usize) -> usize {
-    match n {
-        0..=4 => 4,
-        5..=8 => 8,
-        9..=10 => 10,
-        11..=12 => 12,
-        _ => MAX_POINT_INPUTS,
-    }
-}
-
-/// The inputs (the first `nz` nodes, all variables) that a node of the recording or one of
-/// its outputs `o` takes as an argument; the others' derivatives are identically zero.
-fn used_inputs(nodes: &[Node], base: u32, nz: usize, o: &[Ad]) -> InputMask {
-    let mut used = InputMask::empty();
-    let mut mark = |i: u32| {
-        if i != NONE && loc(i, base) < nz {
-            used.insert(loc(i, base));
-        }
-    };
-    for nd in nodes.iter().skip(nz) {
-        mark(nd.a);
-        mark(nd.b);
-    }
-    for oi in o {
-        mark(oi.i);
-    }
-    used
-}
-
 /// Outputs and their Jacobian w.r.t. `z` (row-major `nout × nz`), as
 /// [`crate::model::PointFunctions::jacobian`] (without the finiteness check).
 pub(crate) fn jacobian<M: PhaseModel + ?Sized>(
@@ -1066,26 +1036,12 @@ pub(crate) fn jacobian<M: PhaseModel + ?Sized>(
     let mut o = output_buffer(d)?;
     let rec = Recording::begin();
     record(m, &rec, InputMask::all(nz), z, &mut o[..nout])?;
-    rec.nodes(|nodes, base| {
-        by_width!(
-            nz,
-            jacobian_sweep,
-            nodes,
-            base,
-            &IN_ORDER[..nz],
-            &o[..nout],
-            out,
-            jac
-        )
-    })
+    rec.nodes(|nodes, base| by_width!(nz, jacobian_sweep, nodes, base, &o[..nout], out, jac))
 }
 
-/// Forward sweep with variable `k` in lane `lanes[k]` (see [`forward`]); column `i` of the
-/// Jacobian is lane `lanes[i]` (zero if that is `≥ W`).
 fn jacobian_sweep<const W: usize>(
     nodes: &[Node],
     base: u32,
-    lanes: &[usize],
     o: &[Ad],
     out: &mut [f64],
     jac: &mut [f64],
@@ -1097,7 +1053,7 @@ fn jacobian_sweep<const W: usize>(
         simd().dispatch(Forward {
             nodes,
             base,
-            lanes,
+            lanes: &IN_ORDER,
             tan,
         });
         for (r, or) in o.iter().enumerate() {
@@ -1106,10 +1062,7 @@ fn jacobian_sweep<const W: usize>(
             if or.i == NONE {
                 row.fill(0.0);
             } else {
-                let t = &tan[loc(or.i, base)];
-                for (v, &l) in row.iter_mut().zip(lanes) {
-                    *v = if l < W { t[l] } else { 0.0 };
-                }
+                row.copy_from_slice(&tan[loc(or.i, base)][..nz]);
             }
         }
     });
@@ -1118,23 +1071,15 @@ fn jacobian_sweep<const W: usize>(
 /// One point's recording kept from a Jacobian evaluation ([`jacobian_keep`], every input a
 /// variable) for a Hessian evaluation at bitwise the same inputs, which then skips the
 /// recording — IPOPT asks for the constraint Jacobian and then the Lagrangian Hessian at
-/// every iterate. The Jacobian's forward sweep seeds only the inputs some operation or output
-/// takes (in input order, one lane each: the others' columns are identically zero), and the
-/// Hessian pass seeds only its active inputs' lanes; when the two sets are the same (the
-/// usual case: an input is active because its column is non-zero somewhere) the Hessian
-/// reuses the kept tangents and runs its reverse sweep only, else it sweeps forward again
-/// on the kept tape. Both give the values of a recording of its own — exactly, see the test
-/// `kept_tape_hessian_is_the_recorded_one` (tests/hessian_active.rs).
+/// every iterate. The Hessian pass seeds only its active inputs' lanes on the kept tape (the
+/// other inputs' tangents are zero), so it sweeps at the same width as a recording of its
+/// own; see the test `kept_tape_hessian_is_the_recorded_one` (tests/hessian_active.rs) for the equality of the two.
 #[derive(Debug, Default, Clone)]
 pub struct KeptTape {
     /// Inputs of the recording; empty: nothing kept.
     z: Vec<f64>,
     nodes: Vec<Node>,
     out: Vec<Ad>,
-    /// Forward tangents, `nodes × width`, lanes = the `used` inputs in order.
-    tan: Vec<f64>,
-    used: InputMask,
-    width: usize,
 }
 
 impl KeptTape {
@@ -1152,14 +1097,6 @@ impl KeptTape {
     pub fn clear(&mut self) {
         self.z.clear();
     }
-    /// True if a Hessian pass seeding `active` reuses the kept forward tangents (the
-    /// Jacobian pass seeded exactly these inputs), so that it runs its reverse sweep only.
-    pub fn tangents_serve(&self, active: InputMask) -> bool {
-        !self.z.is_empty()
-            && self.used == active
-            && self.width == width_for(active.count())
-            && self.tan.len() >= self.nodes.len() * self.width
-    }
 }
 
 /// As [`jacobian`], keeping the recording in `keep` (cleared first; filled only on success).
@@ -1176,29 +1113,13 @@ pub(crate) fn jacobian_keep<M: PhaseModel + ?Sized>(
     let mut o = output_buffer(d)?;
     let rec = Recording::begin();
     record(m, &rec, InputMask::all(nz), z, &mut o[..nout])?;
-    let used = rec.nodes(|nodes, base| used_inputs(nodes, base, nz, &o[..nout]))?;
-    let lanes = crate::model::seed_slots(used, nz);
-    rec.nodes(|nodes, base| {
-        by_width!(
-            used.count(),
-            jacobian_sweep,
-            nodes,
-            base,
-            &lanes[..nz],
-            &o[..nout],
-            out,
-            jac
-        )
-    })?;
+    rec.nodes(|nodes, base| by_width!(nz, jacobian_sweep, nodes, base, &o[..nout], out, jac))?;
     // A recording nested in another one (not the transcription's case) is not kept: its
     // node indices are offsets into the outer tape.
     if rec.start == 0 {
-        // The tape's and the tangents' buffers move into `keep` and `keep`'s old ones back
-        // (the tape's emptied when `rec` drops): no copy, all allocations stay.
+        // The tape's buffer moves into `keep` and `keep`'s old one back to the tape (emptied
+        // when `rec` drops): no copy, both allocations stay.
         TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), &mut keep.nodes));
-        WORK.with(|w| std::mem::swap(&mut w.borrow_mut().tan, &mut keep.tan));
-        keep.used = used;
-        keep.width = width_for(used.count());
         keep.out.clear();
         keep.out.extend_from_slice(&o[..nout]);
         keep.z.extend_from_slice(z);
@@ -1264,14 +1185,13 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
         w_l,
         w_p,
     };
-    let mut sweep = |nodes: &[Node], base: u32, lanes: &[usize], tan: Option<&[f64]>| {
+    let mut sweep = |nodes: &[Node], base: u32, lanes: &[usize]| {
         by_width!(
             k,
             hessian_sweep,
             nodes,
             base,
             lanes,
-            tan,
             d,
             &o[..nout],
             &wts,
@@ -1280,10 +1200,8 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
         )
     };
     match kept {
-        // The Jacobian's tangents are this pass's: the same lanes, the same width.
-        Some(kt) if kt.tangents_serve(active) => sweep(&kt.nodes, 0, &slot[..nz], Some(&kt.tan)),
-        Some(kt) => sweep(&kt.nodes, 0, &slot[..nz], None),
-        None => rec.nodes(|nodes, base| sweep(nodes, base, &IN_ORDER, None))?,
+        Some(kt) => sweep(&kt.nodes, 0, &slot[..nz]),
+        None => rec.nodes(|nodes, base| sweep(nodes, base, &IN_ORDER))?,
     }
     for (v, &s) in grad_phi_t.iter_mut().zip(&slot).take(nz) {
         *v = if s == usize::MAX { 0.0 } else { g[s] };
@@ -1307,7 +1225,6 @@ fn hessian_sweep<const W: usize>(
     nodes: &[Node],
     base: u32,
     lanes: &[usize],
-    kept_tan: Option<&[f64]>,
     d: Dims,
     o: &[Ad],
     wts: &Weights<'_>,
@@ -1318,20 +1235,13 @@ fn hessian_sweep<const W: usize>(
     WORK.with(|wk| {
         let wk = &mut *wk.borrow_mut();
         let n = nodes.len();
-        // Tangents given (the kept ones, `n × W`), or from a forward sweep.
-        let tan: &[[f64; W]] = match kept_tan {
-            Some(t) => t[..n * W].as_chunks::<W>().0,
-            None => {
-                let tan = rows::<W>(&mut wk.tan, n);
-                simd().dispatch(Forward {
-                    nodes,
-                    base,
-                    lanes,
-                    tan,
-                });
-                tan
-            }
-        };
+        let tan = rows::<W>(&mut wk.tan, n);
+        simd().dispatch(Forward {
+            nodes,
+            base,
+            lanes,
+            tan,
+        });
         let sadj = rows::<W>(&mut wk.sadj, n);
         sadj.fill([0.0; W]);
         wk.adj.clear();
@@ -1495,17 +1405,6 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
     use super::*;
     use crate::model::PointFunctions;
-
-    fn width_of<const W: usize>() -> usize {
-        W
-    }
-
-    #[test]
-    fn width_for_is_by_width() {
-        for n in 0..=MAX_POINT_INPUTS + 2 {
-            assert_eq!(width_for(n), by_width!(n, width_of,), "n = {n}");
-        }
-    }
     use lvsim::math::Scalar;
     use num_dual::Dual2SVec64;
 

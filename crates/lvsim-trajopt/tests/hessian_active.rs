@@ -118,14 +118,11 @@ fn mask_widens_on_nonzero_excluded_column() {
 /// against the pass on a recording of its own (only the active inputs variables), at every
 /// guess point of every phase of the shuttle and the Delta III ascent: the same values,
 /// exactly (`==`, so up to the sign of zeros) — the extra variables only add products with
-/// zero tangents — both when the kept forward tangents serve (the active inputs are the ones
-/// the tape uses) and when the pass sweeps forward again (all inputs). A kept recording of
-/// other inputs is not used.
+/// zero tangents. A kept recording of other inputs is not used.
 #[test]
 fn kept_tape_hessian_is_the_recorded_one() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/trajopt");
     for name in ["betts-shuttle-crossrange.toml", "delta-iii-ascent-eci.toml"] {
-        let (mut served, mut points) = (0, 0);
         let case = lvsim_trajopt::ocp_file::load_problem(&root.join(name))
             .unwrap_or_else(|e| panic!("{e}"));
         for phase in &case.problem.phases {
@@ -172,43 +169,7 @@ fn kept_tape_hessian_is_the_recorded_one() {
                 };
                 let recorded = run(None);
                 assert!(recorded.2.iter().any(|&v| v != 0.0));
-                // The kept tangents serve where the inputs the tape uses are the active ones
-                // (the active set is the union over the points).
-                served += usize::from(keep.tangents_serve(active));
-                points += 1;
                 assert_eq!(run(Some(&keep)), recorded, "{name} point {i}: kept tape");
-                // A pass over other inputs (all of them, or all but the time where the tape
-                // uses all) sweeps forward again on the kept tape.
-                let all = if active == InputMask::all(nz) {
-                    InputMask::all(nz - 1)
-                } else {
-                    InputMask::all(nz)
-                };
-                assert!(!keep.tangents_serve(all));
-                let (mut phi, mut gr, mut h) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
-                let (mut phi_r, mut gr_r, mut h_r) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
-                m.hessian_active(
-                    Some(&keep),
-                    all,
-                    &z,
-                    1800.0,
-                    &w_f,
-                    0.7,
-                    &w_p,
-                    &mut phi,
-                    &mut gr,
-                    &mut h,
-                )
-                .unwrap();
-                m.hessian_active(
-                    None, all, &z, 1800.0, &w_f, 0.7, &w_p, &mut phi_r, &mut gr_r, &mut h_r,
-                )
-                .unwrap();
-                assert_eq!(
-                    (phi, gr, h),
-                    (phi_r, gr_r, h_r),
-                    "{name} point {i}: other inputs seeded"
-                );
                 if i > 0 && z != point(0) {
                     assert_eq!(
                         run(Some(&other)),
@@ -218,10 +179,5 @@ fn kept_tape_hessian_is_the_recorded_one() {
                 }
             }
         }
-        eprintln!("{name}: kept tangents served at {served} of {points} points");
-        assert!(
-            2 * served > points,
-            "{name}: tangents served at {served} of {points}"
-        );
     }
 }
