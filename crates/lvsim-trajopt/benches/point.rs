@@ -2,8 +2,7 @@
 //! (flight-path states, α and bank controls: n_z = 10): values, Jacobian (forward duals, and
 //! through the tape), the reference Hessian (full Dual2 pass over all inputs), the Hessian
 //! over the active inputs only (the transcription's path: packed Dual2, and the tape), both
-//! over all inputs, the tape's structural sparsity, and the transcription's pair per iterate
-//! (the Jacobian keeping its recording, the Hessian on it); and the same on the Delta III ascent.
+//! over all inputs, and the tape's structural sparsity; and the same on the Delta III ascent.
 
 #![allow(clippy::unwrap_used, clippy::panic)] // benchmark set-up may unwrap
 
@@ -146,28 +145,6 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         })
     });
-    // The transcription's pair per iterate: the Jacobian keeping its recording, then the
-    // Hessian on it (no second recording).
-    let mut keep = lvsim_trajopt::tape::KeptTape::default();
-    grp.bench_function("jacobian_keep_then_hessian_kept", |b| {
-        b.iter(|| {
-            m.jacobian_keep(black_box(&z), &mut out, &mut jac, &mut keep)
-                .unwrap();
-            m.hessian_active(
-                Some(&keep),
-                active,
-                black_box(&z),
-                2000.0,
-                &w_f,
-                0.0,
-                &w_p,
-                &mut phi,
-                &mut gp,
-                &mut h,
-            )
-            .unwrap()
-        })
-    });
     grp.bench_function("structure", |b| {
         b.iter(|| m.structure(black_box(&z)).unwrap())
     });
@@ -204,28 +181,6 @@ fn delta3(c: &mut Criterion) {
         b.iter(|| {
             m.hessian_active(
                 None,
-                active,
-                black_box(&z),
-                900.0,
-                &w_f,
-                0.0,
-                &w_p,
-                &mut phi,
-                &mut gp,
-                &mut h,
-            )
-            .unwrap()
-        })
-    });
-    // The transcription's pair per iterate: the Jacobian keeping its recording, then the
-    // Hessian on it (no second recording).
-    let mut keep = lvsim_trajopt::tape::KeptTape::default();
-    grp.bench_function("jacobian_keep_then_hessian_kept", |b| {
-        b.iter(|| {
-            m.jacobian_keep(black_box(&z), &mut out, &mut jac, &mut keep)
-                .unwrap();
-            m.hessian_active(
-                Some(&keep),
                 active,
                 black_box(&z),
                 900.0,
