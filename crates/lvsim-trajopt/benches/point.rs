@@ -108,7 +108,6 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("hessian_active", |b| {
         b.iter(|| {
             m.hessian_active(
-                None,
                 active,
                 black_box(&z),
                 2000.0,
@@ -131,7 +130,6 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("hessian_tape_all_inputs", |b| {
         b.iter(|| {
             m.hessian_active(
-                None,
                 all,
                 black_box(&z),
                 2000.0,
@@ -180,7 +178,6 @@ fn delta3(c: &mut Criterion) {
     grp.bench_function("hessian_active", |b| {
         b.iter(|| {
             m.hessian_active(
-                None,
                 active,
                 black_box(&z),
                 900.0,

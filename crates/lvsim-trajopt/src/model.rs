@@ -219,25 +219,13 @@ pub trait PointFunctions: Send + Sync {
     /// output depends on and the Hessian entries that can be non-zero, for the branches the
     /// model takes at `z`.
     fn structure(&self, z: &[f64]) -> Result<crate::tape::PointStructure, ModelError>;
-    /// As [`PointFunctions::jacobian_tape`], keeping the recording in `keep` for
-    /// [`PointFunctions::hessian_active`] at the same inputs (see [`crate::tape::KeptTape`]).
-    fn jacobian_keep(
-        &self,
-        z: &[f64],
-        out: &mut [f64],
-        jac: &mut [f64],
-        keep: &mut crate::tape::KeptTape,
-    ) -> Result<(), ModelError>;
     /// As [`PointFunctions::hessian`], seeding only the inputs in `active` (see the module
     /// doc): the rows and columns of `hess` and the entries of `grad_phi_t` of the other
     /// inputs are set to zero. Exact (equal to [`PointFunctions::hessian`]) when the excluded
-    /// inputs are structurally inert; with [`InputMask::all`] it is the full pass. On the
-    /// recording `kept` if it is one of the inputs `z` (no new recording; the same values),
-    /// else on a new one.
+    /// inputs are structurally inert; with [`InputMask::all`] it is the full pass.
     #[allow(clippy::too_many_arguments)]
     fn hessian_active(
         &self,
-        kept: Option<&crate::tape::KeptTape>,
         active: InputMask,
         z: &[f64],
         duration: f64,
@@ -458,19 +446,6 @@ impl<M: PhaseModel> PointFunctions for M {
     fn structure(&self, z: &[f64]) -> Result<crate::tape::PointStructure, ModelError> {
         crate::tape::structure(self, z)
     }
-    fn jacobian_keep(
-        &self,
-        z: &[f64],
-        out: &mut [f64],
-        jac: &mut [f64],
-        keep: &mut crate::tape::KeptTape,
-    ) -> Result<(), ModelError> {
-        let d = PhaseModel::dims(self);
-        crate::tape::jacobian_keep(self, z, out, jac, keep)?;
-        let t = z[d.nz() - 1];
-        check_finite(out, "value", t)?;
-        check_finite(&jac[..d.nout() * d.nz()], "Jacobian", t)
-    }
     fn hessian(
         &self,
         z: &[f64],
@@ -504,7 +479,6 @@ impl<M: PhaseModel> PointFunctions for M {
     }
     fn hessian_active(
         &self,
-        kept: Option<&crate::tape::KeptTape>,
         active: InputMask,
         z: &[f64],
         duration: f64,
@@ -522,7 +496,7 @@ impl<M: PhaseModel> PointFunctions for M {
         // Only inputs of this point can be active.
         let active = InputMask(active.0 & InputMask::all(nz).0);
         crate::tape::hessian_active(
-            self, kept, active, z, duration, w_f, w_l, w_p, phi_t, grad_phi_t, hess,
+            self, active, z, duration, w_f, w_l, w_p, phi_t, grad_phi_t, hess,
         )?;
         check_finite(&hess[..nz * nz], "Hessian", z[nz - 1])
     }

@@ -823,14 +823,13 @@ fn simd() -> pulp::Arch {
 struct Forward<'a, const W: usize> {
     nodes: &'a [Node],
     base: u32,
-    lanes: &'a [usize],
     tan: &'a mut [[f64; W]],
 }
 impl<const W: usize> pulp::WithSimd for Forward<'_, W> {
     type Output = ();
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) {
-        forward(self.nodes, self.base, self.lanes, self.tan);
+        forward(self.nodes, self.base, self.tan);
     }
 }
 
@@ -867,35 +866,19 @@ fn rows<const W: usize>(buf: &mut Vec<f64>, n: usize) -> &mut [[f64; W]] {
     buf[..n * W].as_chunks_mut::<W>().0
 }
 
-/// Seed lanes of the independent variables in the order they were created: variable `k`
-/// in lane `k` (see [`forward`]).
-const IN_ORDER: [usize; MAX_POINT_INPUTS] = {
-    let mut l = [0; MAX_POINT_INPUTS];
-    let mut k = 0;
-    while k < MAX_POINT_INPUTS {
-        l[k] = k;
-        k += 1;
-    }
-    l
-};
-
-/// Forward vector sweep: `tan[k]` is the tangent of node `k`, the first nodes being the
-/// independent variables: variable `k` is seeded with the unit vector of lane `lanes[k]`,
-/// or with zero if that is `≥ W` or `k` is beyond `lanes` (a variable held fixed: used for
-/// a tape recorded with more variables than a pass differentiates, [`KeptTape`]); lanes
-/// nobody seeds stay zero. The width is a compile-time constant so that each node's update
-/// is a fixed-length vector operation.
+/// Forward vector sweep: `tan[k]` is the tangent of node `k` (lanes beyond the number of
+/// variables stay zero), the first nodes being the independent variables, seeded with
+/// unit vectors (at most `W`). The width is a compile-time constant so that each node's
+/// update is a fixed-length vector operation.
 #[inline(always)]
-fn forward<const W: usize>(nodes: &[Node], base: u32, lanes: &[usize], tan: &mut [[f64; W]]) {
+fn forward<const W: usize>(nodes: &[Node], base: u32, tan: &mut [[f64; W]]) {
     for (k, nd) in nodes.iter().enumerate() {
         let (prev, cur) = tan.split_at_mut(k);
         let cur = &mut cur[0];
         if nd.a == NONE {
             *cur = [0.0; W];
-            if let Some(&l) = lanes.get(k)
-                && l < W
-            {
-                cur[l] = 1.0;
+            if k < W {
+                cur[k] = 1.0;
             }
             continue;
         }
@@ -1050,12 +1033,7 @@ fn jacobian_sweep<const W: usize>(
     WORK.with(|w| {
         let w = &mut *w.borrow_mut();
         let tan = rows::<W>(&mut w.tan, nodes.len());
-        simd().dispatch(Forward {
-            nodes,
-            base,
-            lanes: &IN_ORDER,
-            tan,
-        });
+        simd().dispatch(Forward { nodes, base, tan });
         for (r, or) in o.iter().enumerate() {
             out[r] = or.v;
             let row = &mut jac[r * nz..(r + 1) * nz];
@@ -1068,65 +1046,6 @@ fn jacobian_sweep<const W: usize>(
     });
 }
 
-/// One point's recording kept from a Jacobian evaluation ([`jacobian_keep`], every input a
-/// variable) for a Hessian evaluation at bitwise the same inputs, which then skips the
-/// recording — IPOPT asks for the constraint Jacobian and then the Lagrangian Hessian at
-/// every iterate. The Hessian pass seeds only its active inputs' lanes on the kept tape (the
-/// other inputs' tangents are zero), so it sweeps at the same width as a recording of its
-/// own; see the test `kept_tape_hessian_is_the_recorded_one` (tests/hessian_active.rs) for the equality of the two.
-#[derive(Debug, Default, Clone)]
-pub struct KeptTape {
-    /// Inputs of the recording; empty: nothing kept.
-    z: Vec<f64>,
-    nodes: Vec<Node>,
-    out: Vec<Ad>,
-}
-
-impl KeptTape {
-    /// True if the kept recording is of exactly the inputs `z` (bitwise).
-    pub fn matches(&self, z: &[f64]) -> bool {
-        !self.z.is_empty()
-            && self.z.len() == z.len()
-            && self
-                .z
-                .iter()
-                .zip(z)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-    }
-    /// Forget the recording (the allocations stay).
-    pub fn clear(&mut self) {
-        self.z.clear();
-    }
-}
-
-/// As [`jacobian`], keeping the recording in `keep` (cleared first; filled only on success).
-pub(crate) fn jacobian_keep<M: PhaseModel + ?Sized>(
-    m: &M,
-    z: &[f64],
-    out: &mut [f64],
-    jac: &mut [f64],
-    keep: &mut KeptTape,
-) -> Result<(), ModelError> {
-    keep.z.clear();
-    let d = m.dims();
-    let (nz, nout) = (d.nz(), d.nout());
-    let mut o = output_buffer(d)?;
-    let rec = Recording::begin();
-    record(m, &rec, InputMask::all(nz), z, &mut o[..nout])?;
-    rec.nodes(|nodes, base| by_width!(nz, jacobian_sweep, nodes, base, &o[..nout], out, jac))?;
-    // A recording nested in another one (not the transcription's case) is not kept: its
-    // node indices are offsets into the outer tape.
-    if rec.start == 0 {
-        // The tape's buffer moves into `keep` and `keep`'s old one back to the tape (emptied
-        // when `rec` drops): no copy, both allocations stay.
-        TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), &mut keep.nodes));
-        keep.out.clear();
-        keep.out.extend_from_slice(&o[..nout]);
-        keep.z.extend_from_slice(z);
-    }
-    Ok(())
-}
-
 /// Weights of the Hessian pass.
 struct Weights<'a> {
     duration: f64,
@@ -1136,12 +1055,10 @@ struct Weights<'a> {
 }
 
 /// As [`crate::model::PointFunctions::hessian_active`] (without the finiteness check):
-/// forward tangents over the active inputs, one second-order reverse sweep; on `kept`'s
-/// tape if it is of the inputs `z`, else on a new recording.
+/// forward tangents over the active inputs, one second-order reverse sweep.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
     m: &M,
-    kept: Option<&KeptTape>,
     active: InputMask,
     z: &[f64],
     duration: f64,
@@ -1157,15 +1074,8 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
     let mut o = output_buffer(d)?;
     let active = InputMask(active.0 & InputMask::all(nz).0);
     let k = active.count();
-    let slot = crate::model::seed_slots(active, nz);
-    let kept = kept.filter(|kt| kt.matches(z) && kt.out.len() == nout);
     let rec = Recording::begin();
-    match kept {
-        // Every input is a variable of the kept tape, in input order: input `i` seeds lane
-        // `slot[i]` (none for an inert one).
-        Some(kt) => o[..nout].copy_from_slice(&kt.out),
-        None => record(m, &rec, active, z, &mut o[..nout])?,
-    }
+    record(m, &rec, active, z, &mut o[..nout])?;
     // φ_T = w_fᵀ f + w_l·L, in the order of `model::weighted_outputs`.
     let mut pt = 0.0;
     for (oi, &w) in o[..d.nx].iter().zip(w_f) {
@@ -1177,6 +1087,7 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
         pt += o[d.nx + d.np].v * w_l;
     }
     *phi_t = pt;
+    let slot = crate::model::seed_slots(active, nz);
     let mut g = [0.0; MAX_POINT_INPUTS];
     let mut h = [0.0; MAX_POINT_INPUTS * MAX_POINT_INPUTS];
     let wts = Weights {
@@ -1185,24 +1096,19 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
         w_l,
         w_p,
     };
-    let mut sweep = |nodes: &[Node], base: u32, lanes: &[usize]| {
+    rec.nodes(|nodes, base| {
         by_width!(
             k,
             hessian_sweep,
             nodes,
             base,
-            lanes,
             d,
             &o[..nout],
             &wts,
             &mut g,
             &mut h[..k * k]
         )
-    };
-    match kept {
-        Some(kt) => sweep(&kt.nodes, 0, &slot[..nz]),
-        None => rec.nodes(|nodes, base| sweep(nodes, base, &IN_ORDER))?,
-    }
+    })?;
     for (v, &s) in grad_phi_t.iter_mut().zip(&slot).take(nz) {
         *v = if s == usize::MAX { 0.0 } else { g[s] };
     }
@@ -1220,11 +1126,9 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
 }
 
 /// The sweeps of [`hessian_active`] at width `W ≥ k` (`h`: `k × k`, row-major).
-#[allow(clippy::too_many_arguments)]
 fn hessian_sweep<const W: usize>(
     nodes: &[Node],
     base: u32,
-    lanes: &[usize],
     d: Dims,
     o: &[Ad],
     wts: &Weights<'_>,
@@ -1236,12 +1140,7 @@ fn hessian_sweep<const W: usize>(
         let wk = &mut *wk.borrow_mut();
         let n = nodes.len();
         let tan = rows::<W>(&mut wk.tan, n);
-        simd().dispatch(Forward {
-            nodes,
-            base,
-            lanes,
-            tan,
-        });
+        simd().dispatch(Forward { nodes, base, tan });
         let sadj = rows::<W>(&mut wk.sadj, n);
         sadj.fill([0.0; W]);
         wk.adj.clear();
@@ -1286,11 +1185,8 @@ fn hessian_sweep<const W: usize>(
             live: &mut wk.live,
         });
         g[..k].copy_from_slice(&gw[..k]);
-        // Row `l` of `h`: the second-order adjoint of the variable seeded in lane `l`.
-        for (node, &l) in lanes.iter().enumerate().take(n) {
-            if l < k {
-                h[l * k..(l + 1) * k].copy_from_slice(&sadj[node][..k]);
-            }
+        for (r, row) in h.chunks_exact_mut(k.max(1)).enumerate().take(k) {
+            row.copy_from_slice(&sadj[r][..k]);
         }
     });
 }
@@ -1460,7 +1356,7 @@ mod tests {
         rec.nodes(|nodes, base| {
             let n = nodes.len();
             let mut tan = vec![[0.0; 3]; n];
-            forward(nodes, base, &IN_ORDER, &mut tan);
+            forward(nodes, base, &mut tan);
             ys.iter()
                 .map(|y| {
                     let mut adj = vec![0.0; n];
@@ -1503,11 +1399,10 @@ mod tests {
         rec.nodes(|nodes, base| {
             let n = nodes.len();
             let (mut t0, mut t1) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
-            forward(nodes, base, &IN_ORDER, &mut t0);
+            forward(nodes, base, &mut t0);
             simd().dispatch(Forward {
                 nodes,
                 base,
-                lanes: &IN_ORDER,
                 tan: &mut t1,
             });
             assert!(
@@ -1598,7 +1493,7 @@ mod tests {
             .nodes(|nodes, base| {
                 let n = nodes.len();
                 let mut tan = vec![[0.0; 2]; n];
-                forward(nodes, base, &IN_ORDER, &mut tan);
+                forward(nodes, base, &mut tan);
                 let (mut adj, mut sadj, mut live) =
                     (vec![0.0; n], vec![[0.0; 2]; n], vec![false; n]);
                 let j = loc(y.i, base);
@@ -1727,7 +1622,6 @@ mod tests {
         let (mut pa, mut ga, mut ha) = (0.0, [0.0; 5], [0.0; 25]);
         let (mut pr, mut gr, mut hr) = (0.0, [0.0; 5], [0.0; 25]);
         Toy.hessian_active(
-            None,
             InputMask::all(5),
             z,
             3.0,

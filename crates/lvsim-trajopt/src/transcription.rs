@@ -435,9 +435,6 @@ pub struct Transcription<'p> {
     active: Vec<InputMask>,
     /// Per phase: the per-point Hessian blocks of one Hessian evaluation (see `hess_stride`).
     hbuf: Vec<Vec<f64>>,
-    /// Per phase and point: the recording of the last Jacobian evaluation, which the
-    /// Hessian evaluation at the same point reuses (see [`crate::tape::KeptTape`]).
-    kept: Vec<Vec<crate::tape::KeptTape>>,
     /// Observer of solver iterations.
     pub on_iteration: Option<IterationHook<'p>>,
     /// Evaluate the collocation points on rayon's thread pool (default `false`: on the calling
@@ -1367,10 +1364,6 @@ impl<'p> Transcription<'p> {
             .iter()
             .map(|p| vec![0.0; p.points.len() * hess_stride(p.dims)])
             .collect();
-        let kept = phases
-            .iter()
-            .map(|p| vec![crate::tape::KeptTape::default(); p.points.len()])
-            .collect();
         let mut t = Self {
             problem,
             phases,
@@ -1397,7 +1390,6 @@ impl<'p> Transcription<'p> {
             jac,
             active: vec![InputMask::empty(); problem.phases.len()],
             hbuf,
-            kept,
             on_iteration: None,
             parallel: false,
             evaluations: [0; 3],
@@ -1485,8 +1477,7 @@ impl<'p> Transcription<'p> {
             let (nz, no) = (d.nz(), d.nout());
             let model = &*self.problem.phases[pi].model;
             let npts = ph.points.len();
-            type Jac<'a> = Option<(&'a mut [f64], &'a mut crate::tape::KeptTape)>;
-            let one = |j: usize, out: &mut [f64], jac: Jac<'_>| {
+            let one = |j: usize, out: &mut [f64], jac: Option<&mut [f64]>| {
                 if ph.points[j].u.is_none() {
                     return Ok(());
                 }
@@ -1495,9 +1486,8 @@ impl<'p> Transcription<'p> {
                 match jac {
                     // The tape, not the forward duals: 8.9 against 19.0 µs per Delta III point
                     // (the duals' wide values make the model's struct moves costly), 4.3
-                    // against 4.0 µs per shuttle point (`cargo bench --bench point`); the
-                    // recording is kept for the Hessian pass at this point.
-                    Some((jac, keep)) => model.jacobian_keep(&z[..nz], out, jac, keep),
+                    // against 4.0 µs per shuttle point (`cargo bench --bench point`).
+                    Some(jac) => model.jacobian_tape(&z[..nz], out, jac),
                     None => model.values(&z[..nz], out),
                 }
                 .map_err(|e| (t, e))
@@ -1508,12 +1498,9 @@ impl<'p> Transcription<'p> {
                 let jac = &mut self.jac[pi][..npts * no * nz];
                 out.par_chunks_mut(no)
                     .zip(jac.par_chunks_mut(no * nz))
-                    .zip(self.kept[pi].par_iter_mut())
                     .enumerate()
                     .with_min_len(par_min_points(npts, self.parallel))
-                    .filter_map(|(j, ((o, jc), kp))| {
-                        one(j, o, Some((jc, kp))).err().map(|e| (j, e))
-                    })
+                    .filter_map(|(j, (o, jc))| one(j, o, Some(jc)).err().map(|e| (j, e)))
                     .min_by_key(|(j, _)| *j)
             } else {
                 out.par_chunks_mut(no)
@@ -2143,7 +2130,6 @@ impl Nlp for Transcription<'_> {
                 let model = &*self.problem.phases[pi].model;
                 let active = self.active[pi];
                 let wf_phase = &wf[pi];
-                let kept = &self.kept[pi];
                 // Per point (in parallel if asked): [Hessian nz×nz, ∇φ_T nz, flag] (flag 1 =
                 // computed).
                 let buf = &mut self.hbuf[pi][..ph.points.len() * stride];
@@ -2186,7 +2172,6 @@ impl Nlp for Transcription<'_> {
                             let mut phi_t = 0.0;
                             model
                                 .hessian_active(
-                                    Some(&kept[j]),
                                     active,
                                     &z[..nz],
                                     big_t,

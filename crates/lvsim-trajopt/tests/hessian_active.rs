@@ -68,7 +68,7 @@ fn compare_on_shuttle() {
         m.hessian(&z, 1800.0, &w_f, 0.7, &w_p, &mut phi_r, &mut g_r, &mut h_r)
             .unwrap();
         m.hessian_active(
-            None, active, &z, 1800.0, &w_f, 0.7, &w_p, &mut phi_a, &mut g_a, &mut h_a,
+            active, &z, 1800.0, &w_f, 0.7, &w_p, &mut phi_a, &mut g_a, &mut h_a,
         )
         .unwrap();
         // Point 0 has a heading of exactly 90° (v_n ≈ 0 inside atan2(v_e, v_n)): a near-singular
@@ -111,73 +111,4 @@ fn mask_widens_on_nonzero_excluded_column() {
     assert!(!m.widen_from_jacobian(d, &jac));
     assert!(m.widen_from_jacobian(d, &[0.0, -1e-300, 0.0, 0.0, 0.0, 0.0]));
     assert_eq!(m, InputMask::all(3));
-}
-
-/// The Hessian pass on the recording kept from a Jacobian evaluation at the same inputs
-/// ([`lvsim_trajopt::tape::KeptTape`], every input a variable, the inert ones' lanes unseeded)
-/// against the pass on a recording of its own (only the active inputs variables), at every
-/// guess point of every phase of the shuttle and the Delta III ascent: the same values,
-/// exactly (`==`, so up to the sign of zeros) — the extra variables only add products with
-/// zero tangents. A kept recording of other inputs is not used.
-#[test]
-fn kept_tape_hessian_is_the_recorded_one() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/trajopt");
-    for name in ["betts-shuttle-crossrange.toml", "delta-iii-ascent-eci.toml"] {
-        let case = lvsim_trajopt::ocp_file::load_problem(&root.join(name))
-            .unwrap_or_else(|e| panic!("{e}"));
-        for phase in &case.problem.phases {
-            let m = &*phase.model;
-            let d = m.dims();
-            let nz = d.nz();
-            let g = &phase.guess;
-            let point = |i: usize| {
-                let mut z = g.states[i].clone();
-                z.extend(&g.controls[i]);
-                z.push(g.time_s[i]);
-                z
-            };
-            let n = g.time_s.len();
-            let mut out = vec![0.0; d.nout()];
-            let mut jac = vec![0.0; d.nout() * nz];
-            let mut active = InputMask::empty();
-            for i in 0..n {
-                m.jacobian_tape(&point(i), &mut out, &mut jac).unwrap();
-                active.widen_from_jacobian(d, &jac);
-            }
-            let w_f: Vec<f64> = (0..d.nx).map(|i| 0.3 - 0.1 * i as f64).collect();
-            let w_p: Vec<f64> = (0..d.np).map(|i| 0.2 + 0.05 * i as f64).collect();
-            let mut keep = lvsim_trajopt::tape::KeptTape::default();
-            let mut other = lvsim_trajopt::tape::KeptTape::default();
-            m.jacobian_keep(&point(0), &mut out, &mut jac, &mut other)
-                .unwrap();
-            for i in 0..n {
-                let z = point(i);
-                let (mut out_k, mut jac_k) = (out.clone(), jac.clone());
-                m.jacobian_tape(&z, &mut out, &mut jac).unwrap();
-                m.jacobian_keep(&z, &mut out_k, &mut jac_k, &mut keep)
-                    .unwrap();
-                assert!(keep.matches(&z) && !keep.matches(&point((i + 1) % n)));
-                assert_eq!(out, out_k, "{name} point {i}: values");
-                assert_eq!(jac, jac_k, "{name} point {i}: Jacobian");
-                let run = |kept: Option<&lvsim_trajopt::tape::KeptTape>| {
-                    let (mut phi, mut gr, mut h) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
-                    m.hessian_active(
-                        kept, active, &z, 1800.0, &w_f, 0.7, &w_p, &mut phi, &mut gr, &mut h,
-                    )
-                    .unwrap();
-                    (phi, gr, h)
-                };
-                let recorded = run(None);
-                assert!(recorded.2.iter().any(|&v| v != 0.0));
-                assert_eq!(run(Some(&keep)), recorded, "{name} point {i}: kept tape");
-                if i > 0 && z != point(0) {
-                    assert_eq!(
-                        run(Some(&other)),
-                        recorded,
-                        "{name} point {i}: other inputs"
-                    );
-                }
-            }
-        }
-    }
 }

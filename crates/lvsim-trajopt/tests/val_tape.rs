@@ -81,7 +81,6 @@ fn compare(name: &str) -> (usize, usize, usize, usize) {
             let (mut p, mut gp, mut h) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
             let (mut p_r, mut gp_r, mut h_r) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
             m.hessian_active(
-                None,
                 InputMask::all(nz),
                 &z,
                 1800.0,
