@@ -129,8 +129,13 @@ pub struct IpoptOptions {
     /// option is still reported on stdout by IPOPT, which prints that message before the
     /// print level takes effect.)
     pub print_level: i32,
-    /// `linear_solver` (default `"mumps"`, the one Debian's package is built with).
+    /// `linear_solver`: `"lvsim"` (lvsim's own sparse LDLᵀ, [`crate::linsolve`], plugged into
+    /// IPOPT's run-time Pardiso slot) or one IPOPT is built with (`"mumps"` in Debian's
+    /// package). `"pardiso"` is refused: that slot carries lvsim's solver.
     pub linear_solver: String,
+    /// Threshold `u` of the pivot test of the `"lvsim"` solver, in (0, 0.5]; default
+    /// [`crate::linsolve::DEFAULT_PIVOT_TOL`].
+    pub lvsim_pivot_tol: f64,
     /// `mu_strategy` (default `"adaptive"`; IPOPT's own default is `"monotone"`).
     pub mu_strategy: String,
     /// `mumps_pivot_order`, MUMPS's fill-reducing ordering (ICNTL(7)), applied when
@@ -163,6 +168,7 @@ impl Default for IpoptOptions {
             max_cpu_time_s: None,
             print_level: 0,
             linear_solver: "mumps".to_owned(),
+            lvsim_pivot_tol: crate::linsolve::DEFAULT_PIVOT_TOL,
             mu_strategy: "adaptive".to_owned(),
             mumps_pivot_order: Some(6),
             hessian: Hessian::Exact,
@@ -366,6 +372,12 @@ impl Solution {
 /// Errors detected before or while handing a problem to IPOPT.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IpoptError {
+    /// lvsim's own linear solver could not be plugged into IPOPT.
+    #[error("lvsim's linear solver is unavailable: {reason}")]
+    LinearSolverUnavailable {
+        /// What failed.
+        reason: String,
+    },
     /// IPOPT requires at least one variable.
     #[error("the NLP has no variables (IPOPT needs n ≥ 1)")]
     NoVariables,
@@ -609,6 +621,7 @@ pub fn solve<P: Nlp>(
         ));
     }
     apply_options(&mut raw, options, warm.is_some(), obj_scaling.is_some())?;
+    crate::linsolve::set_constraint_count(m);
 
     let mut data = ffi::CallbackData::new(problem, n, m, &jac, &hess);
     let outputs = ffi::Outputs {
@@ -777,7 +790,29 @@ fn apply_options<P: Nlp>(
     if let Some(t) = o.max_cpu_time_s {
         set_option(raw, "max_cpu_time", &OptionValue::Num(t))?;
     }
-    set_option(raw, "linear_solver", &str_opt(&o.linear_solver))?;
+    let linear_solver = match o.linear_solver.as_str() {
+        "lvsim" => {
+            if !(o.lvsim_pivot_tol > 0.0 && o.lvsim_pivot_tol <= 0.5) {
+                return Err(IpoptError::InvalidOption {
+                    name: "lvsim_pivot_tol".to_owned(),
+                    value: o.lvsim_pivot_tol.to_string(),
+                });
+            }
+            crate::linsolve::ensure_loaded()
+                .map_err(|reason| IpoptError::LinearSolverUnavailable { reason })?;
+            crate::linsolve::set_pivot_tol(o.lvsim_pivot_tol);
+            "pardiso"
+        }
+        "pardiso" => {
+            return Err(IpoptError::InvalidOption {
+                name: "linear_solver".to_owned(),
+                value: "\"pardiso\" (IPOPT's Pardiso slot carries lvsim's own solver: use \"lvsim\")"
+                    .to_owned(),
+            });
+        }
+        other => other,
+    };
+    set_option(raw, "linear_solver", &str_opt(linear_solver))?;
     set_option(raw, "mu_strategy", &str_opt(&o.mu_strategy))?;
     if let Some(order) = o.mumps_pivot_order
         && o.linear_solver == "mumps"

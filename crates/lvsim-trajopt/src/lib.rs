@@ -15,6 +15,7 @@ pub mod check;
 pub mod collocation;
 pub mod endpoint;
 pub mod ipopt;
+pub mod linsolve;
 pub mod model;
 pub mod nlp;
 pub mod ocp_file;

@@ -11,6 +11,7 @@
 //! # max_refinements = 6, max_intervals = 2000
 //! # tol = 1e-8, max_iter = 3000              # IPOPT
 //! # sparsity = "dense"                       # per-point derivative blocks: dense | tape
+//! # linear_solver = "lvsim"                  # IPOPT's KKT solver: lvsim | mumps
 //! # parallel = false                         # evaluate the points on rayon's pool
 //! # objective_scale = 1.0                    # default: |objective at the guess|
 //! # max_radius_m = 1.3e7, max_speed_m_s = 2e4  # box on the ECEF position / NED velocity states
@@ -193,6 +194,7 @@ struct ProblemSpec {
     tol: Option<f64>,
     max_iter: Option<usize>,
     sparsity: Option<String>,
+    linear_solver: Option<String>,
     parallel: Option<bool>,
     objective_scale: Option<f64>,
     max_radius_m: Option<f64>,
@@ -403,6 +405,17 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
                 format!("unknown \"{other}\" (dense | tape)"),
             );
             crate::transcription::Sparsity::Dense
+        }
+    };
+    let linear_solver = match spec.problem.linear_solver.as_deref() {
+        None => IpoptOptions::default().linear_solver,
+        Some(s @ ("lvsim" | "mumps")) => s.to_owned(),
+        Some(other) => {
+            c.push(
+                "problem.linear_solver",
+                format!("unknown \"{other}\" (lvsim | mumps)"),
+            );
+            IpoptOptions::default().linear_solver
         }
     };
     if spec.phase.is_empty() {
@@ -1365,6 +1378,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             tol: spec.problem.tol.unwrap_or(1e-8),
             max_iter: spec.problem.max_iter.unwrap_or(3000),
             mu_strategy: "monotone".into(),
+            linear_solver,
             ..IpoptOptions::default()
         },
         structure,

@@ -112,7 +112,15 @@ fn main() {
                 opts.method = m;
             }
             opts.refine_tolerance = None;
-            opts.ipopt.extra.extend(extra.iter().cloned());
+            // `linear_solver` and `lvsim_pivot_tol` are lvsim's options (the "lvsim" solver is
+            // plugged in by lvsim, not named to IPOPT directly); the rest go to IPOPT.
+            for (k, v) in &extra {
+                match (k.as_str(), v) {
+                    ("linear_solver", OptionValue::Str(s)) => opts.ipopt.linear_solver.clone_from(s),
+                    ("lvsim_pivot_tol", OptionValue::Num(u)) => opts.ipopt.lvsim_pivot_tol = *u,
+                    _ => opts.ipopt.extra.push((k.clone(), v.clone())),
+                }
+            }
             opts.structure = structure;
             if let Some(p) = parallel {
                 opts.parallel = p;
