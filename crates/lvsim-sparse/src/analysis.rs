@@ -1,0 +1,485 @@
+//! Symbolic analysis: validation, AMD ordering, postordered elimination tree, column counts,
+//! fundamental supernodes with relaxed amalgamation, front structures and assembly maps.
+
+use crate::LdlError;
+
+const NONE: usize = usize::MAX;
+
+/// Relaxed amalgamation (CHOLMOD's defaults): column limits and explicit-zero fractions.
+const NRELAX: [usize; 3] = [4, 16, 48];
+const ZRELAX: [f64; 3] = [0.8, 0.1, 0.05];
+
+/// Symbolic analysis of a symmetric sparsity pattern: fill-reducing ordering, elimination
+/// tree, supernodes, static front structures and the index maps used by the assembly.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    pub(crate) n: usize,
+    /// Number of pattern entries (`cols.len()` of the input).
+    pub(crate) nnz: usize,
+    /// `perm[k]` = original index of the `k`-th eliminated variable.
+    pub(crate) perm: Vec<usize>,
+    /// First column of each supernode (length `nsuper + 1`).
+    pub(crate) sn_first: Vec<usize>,
+    /// Parent supernode, or `NONE` for a root.
+    pub(crate) sn_parent: Vec<usize>,
+    /// Static structure (own columns first, then the rows below), permuted indices.
+    pub(crate) st_ptr: Vec<usize>,
+    pub(crate) st_idx: Vec<usize>,
+    /// Children of each supernode, increasing.
+    pub(crate) ch_ptr: Vec<usize>,
+    pub(crate) ch_idx: Vec<usize>,
+    /// For each supernode, the position of each row of its structure below its own columns
+    /// in the static structure of its parent.
+    pub(crate) rel_ptr: Vec<usize>,
+    pub(crate) rel_idx: Vec<usize>,
+    /// Original entries per supernode: (value index, local row, local column).
+    pub(crate) am_ptr: Vec<usize>,
+    pub(crate) am: Vec<(u32, u32, u32)>,
+}
+
+impl Analysis {
+    /// Pattern of the UPPER triangle in CSR, 0-based: row `i` holds columns
+    /// `row_ptr[i]..row_ptr[i+1]` of `cols`, each `col >= i`. Diagonal entries may be absent.
+    /// Duplicates are allowed (their values are summed). Bad input gives an error.
+    pub fn new(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<Analysis, LdlError> {
+        validate(n, row_ptr, cols)?;
+        if n >= u32::MAX as usize || cols.len() >= u32::MAX as usize {
+            return Err(LdlError::TooLarge { n });
+        }
+        let perm0 = amd_order(n, row_ptr, cols)?;
+        // Elimination tree of the AMD order, postordered, composed into the final order.
+        let (rows0, _) = permuted_lower(n, &inverse(&perm0), row_ptr, cols);
+        let parent0 = etree(n, &rows0);
+        let post = postorder(&parent0);
+        let perm: Vec<usize> = post.iter().map(|&k| perm0[k]).collect();
+        let iperm = inverse(&perm);
+        let (rows, colsl) = permuted_lower(n, &iperm, row_ptr, cols);
+        let parent = etree(n, &rows);
+        let cc = col_counts(n, &rows, &parent);
+        let sn_first = supernodes(n, &parent, &cc);
+        let nsuper = sn_first.len() - 1;
+        let mut sn_of = vec![0usize; n];
+        for s in 0..nsuper {
+            for x in &mut sn_of[sn_first[s]..sn_first[s + 1]] {
+                *x = s;
+            }
+        }
+        let sn_parent: Vec<usize> = (0..nsuper)
+            .map(|s| {
+                let p = parent[sn_first[s + 1] - 1];
+                if p == NONE { NONE } else { sn_of[p] }
+            })
+            .collect();
+        let mut nch = vec![0usize; nsuper + 1];
+        for &p in &sn_parent {
+            if p != NONE {
+                nch[p + 1] += 1;
+            }
+        }
+        for s in 0..nsuper {
+            nch[s + 1] += nch[s];
+        }
+        let ch_ptr = nch.clone();
+        let mut ch_idx = vec![0usize; ch_ptr[nsuper]];
+        let mut fill = nch;
+        for (s, &p) in sn_parent.iter().enumerate() {
+            if p != NONE {
+                ch_idx[fill[p]] = s;
+                fill[p] += 1;
+            }
+        }
+        // Static structures by the multifrontal union.
+        let mut st_ptr = vec![0usize];
+        let mut st_idx: Vec<usize> = Vec::new();
+        let mut mark = vec![NONE; n];
+        for s in 0..nsuper {
+            let (f, l) = (sn_first[s], sn_first[s + 1]);
+            let start = st_idx.len();
+            st_idx.extend(f..l);
+            for j in f..l {
+                mark[j] = s;
+            }
+            for j in f..l {
+                for &r in &colsl[j] {
+                    if mark[r] != s {
+                        mark[r] = s;
+                        st_idx.push(r);
+                    }
+                }
+            }
+            for &c in &ch_idx[ch_ptr[s]..ch_ptr[s + 1]] {
+                let (cs, ce) = (st_ptr[c], st_ptr[c + 1]);
+                let ck = sn_first[c + 1] - sn_first[c];
+                for t in cs + ck..ce {
+                    let r = st_idx[t];
+                    if mark[r] != s {
+                        mark[r] = s;
+                        st_idx.push(r);
+                    }
+                }
+            }
+            st_idx[start + (l - f)..].sort_unstable();
+            st_ptr.push(st_idx.len());
+        }
+        // Relative maps child -> parent.
+        let mut pos = vec![NONE; n];
+        let mut rel_ptr = vec![0usize];
+        let mut rel_idx = Vec::new();
+        for s in 0..nsuper {
+            let p = sn_parent[s];
+            let k = sn_first[s + 1] - sn_first[s];
+            if p != NONE {
+                for (t, &r) in st_idx[st_ptr[p]..st_ptr[p + 1]].iter().enumerate() {
+                    pos[r] = t;
+                }
+                for &r in &st_idx[st_ptr[s] + k..st_ptr[s + 1]] {
+                    rel_idx.push(pos[r]);
+                }
+            }
+            rel_ptr.push(rel_idx.len());
+        }
+        // Assembly map of the original entries, bucketed by supernode.
+        let mut am_ptr = vec![0usize; nsuper + 1];
+        let mut ent: Vec<(usize, usize, usize)> = Vec::with_capacity(cols.len());
+        for i in 0..n {
+            for (e, &j) in cols
+                .iter()
+                .enumerate()
+                .take(row_ptr[i + 1])
+                .skip(row_ptr[i])
+            {
+                let (a, b) = (iperm[i], iperm[j]);
+                let (r, c) = if a >= b { (a, b) } else { (b, a) };
+                am_ptr[sn_of[c] + 1] += 1;
+                ent.push((e, r, c));
+            }
+        }
+        for s in 0..nsuper {
+            am_ptr[s + 1] += am_ptr[s];
+        }
+        let mut fillp = am_ptr.clone();
+        let mut bucket = vec![(0usize, 0usize, 0usize); ent.len()];
+        for &(e, r, c) in &ent {
+            let s = sn_of[c];
+            bucket[fillp[s]] = (e, r, c);
+            fillp[s] += 1;
+        }
+        let mut am = Vec::with_capacity(bucket.len());
+        for s in 0..nsuper {
+            for (t, &r) in st_idx[st_ptr[s]..st_ptr[s + 1]].iter().enumerate() {
+                pos[r] = t;
+            }
+            for &(e, r, c) in &bucket[am_ptr[s]..am_ptr[s + 1]] {
+                am.push((e as u32, pos[r] as u32, (c - sn_first[s]) as u32));
+            }
+        }
+        Ok(Analysis {
+            n,
+            nnz: cols.len(),
+            perm,
+            sn_first,
+            sn_parent,
+            st_ptr,
+            st_idx,
+            ch_ptr,
+            ch_idx,
+            rel_ptr,
+            rel_idx,
+            am_ptr,
+            am,
+        })
+    }
+
+    /// Matrix order.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Number of supernodes (fronts).
+    pub fn supernodes(&self) -> usize {
+        self.sn_first.len() - 1
+    }
+
+    /// Entries of `L` predicted by the static structure (dense fronts, no delays), diagonal
+    /// excluded.
+    pub fn predicted_factor_nnz(&self) -> usize {
+        (0..self.supernodes())
+            .map(|s| {
+                let k = self.sn_first[s + 1] - self.sn_first[s];
+                let nf = self.st_ptr[s + 1] - self.st_ptr[s];
+                k * nf - k * (k + 1) / 2
+            })
+            .sum()
+    }
+}
+
+fn validate(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<(), LdlError> {
+    if row_ptr.len() != n + 1 {
+        return Err(LdlError::RowPtrLength {
+            got: row_ptr.len(),
+            expected: n + 1,
+        });
+    }
+    if row_ptr[0] != 0 || row_ptr[n] != cols.len() {
+        return Err(LdlError::RowPtrBounds {
+            first: row_ptr[0],
+            last: row_ptr[n],
+            nnz: cols.len(),
+        });
+    }
+    for i in 0..n {
+        if row_ptr[i + 1] < row_ptr[i] {
+            return Err(LdlError::RowPtrNotMonotone { row: i });
+        }
+    }
+    for i in 0..n {
+        for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
+            if c >= n {
+                return Err(LdlError::ColumnOutOfRange { row: i, col: c, n });
+            }
+            if c < i {
+                return Err(LdlError::LowerEntry { row: i, col: c });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn inverse(p: &[usize]) -> Vec<usize> {
+    let mut q = vec![0usize; p.len()];
+    for (k, &i) in p.iter().enumerate() {
+        q[i] = k;
+    }
+    q
+}
+
+/// AMD on the full pattern of `A + Aᵀ` without the diagonal.
+fn amd_order(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<Vec<usize>, LdlError> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 0..n {
+        for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
+            if c != i {
+                adj[i].push(c);
+                adj[c].push(i);
+            }
+        }
+    }
+    let mut ap = Vec::with_capacity(n + 1);
+    let mut ai = Vec::new();
+    ap.push(0usize);
+    for a in &mut adj {
+        a.sort_unstable();
+        a.dedup();
+        ai.extend_from_slice(a);
+        ap.push(ai.len());
+    }
+    let control = amd::Control::default();
+    let (p, _, _) = amd::order::<usize>(n, &ap, &ai, &control)
+        .map_err(|s| LdlError::Ordering(format!("{s:?}")))?;
+    if p.len() != n {
+        return Err(LdlError::Ordering(format!(
+            "permutation of length {}",
+            p.len()
+        )));
+    }
+    Ok(p)
+}
+
+/// Permuted lower-triangle pattern without the diagonal: `rows[k]` = sorted columns `c < k`
+/// of row `k`; `cols[c]` = sorted rows `r > c` of column `c`.
+fn permuted_lower(
+    n: usize,
+    iperm: &[usize],
+    row_ptr: &[usize],
+    cols: &[usize],
+) -> (Vec<Vec<usize>>, Vec<Vec<usize>>) {
+    let mut rows: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut colsl: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 0..n {
+        for &j in &cols[row_ptr[i]..row_ptr[i + 1]] {
+            if i != j {
+                let (a, b) = (iperm[i], iperm[j]);
+                let (r, c) = if a > b { (a, b) } else { (b, a) };
+                rows[r].push(c);
+                colsl[c].push(r);
+            }
+        }
+    }
+    for v in rows.iter_mut().chain(colsl.iter_mut()) {
+        v.sort_unstable();
+        v.dedup();
+    }
+    (rows, colsl)
+}
+
+/// Elimination tree (Liu's algorithm with path compression).
+fn etree(n: usize, rows: &[Vec<usize>]) -> Vec<usize> {
+    let mut parent = vec![NONE; n];
+    let mut anc = vec![NONE; n];
+    for (k, row) in rows.iter().enumerate() {
+        for &r in row {
+            let mut i = r;
+            while i != NONE && i < k {
+                let next = anc[i];
+                anc[i] = k;
+                if next == NONE {
+                    parent[i] = k;
+                }
+                i = next;
+            }
+        }
+    }
+    parent
+}
+
+/// Postorder of a forest: `post[k]` = node visited `k`-th; children in increasing order.
+fn postorder(parent: &[usize]) -> Vec<usize> {
+    let n = parent.len();
+    let mut head = vec![NONE; n];
+    let mut next = vec![NONE; n];
+    for j in (0..n).rev() {
+        let p = parent[j];
+        if p != NONE {
+            next[j] = head[p];
+            head[p] = j;
+        }
+    }
+    let mut post = Vec::with_capacity(n);
+    let mut stack = Vec::new();
+    for root in 0..n {
+        if parent[root] != NONE {
+            continue;
+        }
+        stack.push(root);
+        while let Some(&top) = stack.last() {
+            let c = head[top];
+            if c == NONE {
+                stack.pop();
+                post.push(top);
+            } else {
+                head[top] = next[c];
+                stack.push(c);
+            }
+        }
+    }
+    post
+}
+
+/// Column counts of `L` (diagonal included) from the row subtrees.
+fn col_counts(n: usize, rows: &[Vec<usize>], parent: &[usize]) -> Vec<usize> {
+    let mut mark = vec![NONE; n];
+    let mut cnt = vec![1usize; n];
+    for (k, row) in rows.iter().enumerate() {
+        mark[k] = k;
+        for &r in row {
+            let mut j = r;
+            while mark[j] != k {
+                mark[j] = k;
+                cnt[j] += 1;
+                j = parent[j];
+            }
+        }
+    }
+    cnt
+}
+
+/// Fundamental supernodes then relaxed amalgamation; returns the first column of each
+/// supernode plus `n`.
+fn supernodes(n: usize, parent: &[usize], cc: &[usize]) -> Vec<usize> {
+    if n == 0 {
+        return vec![0];
+    }
+    let mut nchild = vec![0usize; n];
+    for &p in parent {
+        if p != NONE {
+            nchild[p] += 1;
+        }
+    }
+    let mut first = vec![0usize];
+    for j in 1..n {
+        let chain = parent[j - 1] == j && cc[j - 1] == cc[j] + 1 && nchild[j] == 1;
+        if !chain {
+            first.push(j);
+        }
+    }
+    first.push(n);
+    let nf = first.len() - 1;
+    let mut fsn = vec![0usize; n];
+    for s in 0..nf {
+        for x in &mut fsn[first[s]..first[s + 1]] {
+            *x = s;
+        }
+    }
+    let fparent: Vec<usize> = (0..nf)
+        .map(|s| {
+            let p = parent[first[s + 1] - 1];
+            if p == NONE { NONE } else { fsn[p] }
+        })
+        .collect();
+    // Groups grow downwards; group id = its top fundamental supernode.
+    let mut grp: Vec<usize> = (0..nf).collect();
+    let mut ncols: Vec<usize> = (0..nf).map(|s| first[s + 1] - first[s]).collect();
+    let mut lead: Vec<usize> = (0..nf).map(|s| cc[first[s]]).collect();
+    let mut zeros = vec![0usize; nf];
+    for j in (0..nf.saturating_sub(1)).rev() {
+        let g = grp[j + 1];
+        if fparent[j] == NONE || grp[fparent[j]] != g {
+            continue;
+        }
+        let ns = ncols[j] + ncols[g];
+        let nlead = ncols[j] + lead[g];
+        let nz = zeros[j] + zeros[g] + ncols[j] * (nlead - lead[j].min(nlead));
+        let total = ns * nlead - ns * (ns - 1) / 2;
+        let frac = nz as f64 / total as f64;
+        let merge = ns <= NRELAX[0]
+            || (ns <= NRELAX[1] && frac < ZRELAX[0])
+            || (ns <= NRELAX[2] && frac < ZRELAX[1])
+            || frac < ZRELAX[2];
+        if merge {
+            grp[j] = g;
+            ncols[g] = ns;
+            lead[g] = nlead;
+            zeros[g] = nz;
+        }
+    }
+    let mut out = vec![0usize];
+    for j in 1..nf {
+        if grp[j] != grp[j - 1] {
+            out.push(first[j]);
+        }
+    }
+    out.push(n);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+
+    #[test]
+    fn postorder_of_chain_and_forest() {
+        // 0 -> 2, 1 -> 2, 3 root alone.
+        let parent = vec![2, 2, NONE, NONE];
+        assert_eq!(postorder(&parent), vec![0, 1, 2, 3]);
+        let parent = vec![NONE, 0, 1];
+        assert_eq!(postorder(&parent), vec![2, 1, 0]);
+    }
+
+    #[test]
+    fn tridiagonal_is_one_chain() {
+        // Tridiagonal 5x5: etree is a chain, column counts 2,2,2,2,1.
+        let n = 5;
+        let rows: Vec<Vec<usize>> = (0..n)
+            .map(|k| if k == 0 { vec![] } else { vec![k - 1] })
+            .collect();
+        let parent = etree(n, &rows);
+        assert_eq!(parent, vec![1, 2, 3, 4, NONE]);
+        assert_eq!(col_counts(n, &rows, &parent), vec![2, 2, 2, 2, 1]);
+        // A chain with these counts is one fundamental supernode.
+        assert_eq!(supernodes(n, &parent, &[2, 2, 2, 2, 1]), vec![0, 5]);
+    }
+}

@@ -1,0 +1,71 @@
+//! Factorize/solve timing of the multifrontal LDLᵀ on the collocation-like KKT generator.
+//!
+//! `ldl-bench [R] [N...]`: `R` factorizations (default 50) for each `N` (default 100 200 400).
+//! Instruction counts per factorization: run under `valgrind --tool=cachegrind
+//! --cache-sim=no` with `R` and `2R` and divide the difference by `R`.
+
+use std::time::Instant;
+
+use lvsim_sparse::generate::collocation_kkt;
+use lvsim_sparse::{Analysis, Factor};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let reps: usize = args.first().map(|s| s.parse()).transpose()?.unwrap_or(50);
+    let ns: Vec<usize> = if args.len() > 1 {
+        args[1..]
+            .iter()
+            .map(|s| s.parse())
+            .collect::<Result<_, _>>()?
+    } else {
+        vec![100, 200, 400]
+    };
+    for &np in &ns {
+        let a = collocation_kkt(np, 7);
+        let t0 = Instant::now();
+        let an = Analysis::new(a.n, &a.row_ptr, &a.cols)?;
+        let t_an = t0.elapsed();
+        let mut f = Factor::new(&an);
+        let mut inertia = f.factorize(&an, &a.vals, 0.01)?;
+        let t1 = Instant::now();
+        for _ in 0..reps {
+            inertia = f.factorize(&an, &a.vals, 0.01)?;
+        }
+        let t_f = t1.elapsed() / reps.max(1) as u32;
+        let b: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut x = b.clone();
+        let t2 = Instant::now();
+        for _ in 0..reps {
+            x.copy_from_slice(&b);
+            f.solve(&an, &mut x)?;
+        }
+        let t_s = t2.elapsed() / reps.max(1) as u32;
+        let r = a.matvec(&x);
+        let res = r
+            .iter()
+            .zip(&b)
+            .map(|(r, b)| (r - b).abs())
+            .fold(0.0, f64::max);
+        let st = f.stats();
+        println!(
+            "N={np} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) resid_inf={:.2e}",
+            a.n,
+            a.cols.len(),
+            st.fronts,
+            st.max_front,
+            t_an,
+            t_f,
+            t_s,
+            st.flops,
+            st.factor_nnz,
+            st.delayed,
+            st.two_by_two,
+            st.forced_pivots,
+            inertia.positive,
+            inertia.negative,
+            inertia.zero,
+            res
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,703 @@
+//! Numeric multifrontal factorization with threshold 1×1/2×2 pivoting and delayed pivots,
+//! and the solve.
+
+use crate::analysis::Analysis;
+use crate::{DEFAULT_ZERO_TOL_REL, Inertia, LdlError, Stats};
+
+const NONE: usize = usize::MAX;
+
+/// Pivot kinds, one per eliminated variable.
+const K_ZERO: u8 = 0;
+const K_ONE: u8 = 1;
+/// First and second variable of a 2×2 pivot.
+const K_TWO_A: u8 = 2;
+const K_TWO_B: u8 = 3;
+
+/// A contribution block on the stack.
+#[derive(Clone, Copy, Debug)]
+struct Cb {
+    /// Order of the block.
+    size: usize,
+    /// Its first `delayed` variables are delayed (not in the parent's static structure).
+    delayed: usize,
+    idx_off: usize,
+    val_off: usize,
+}
+
+/// Pivot chosen in a front.
+#[derive(Clone, Copy, Debug)]
+enum Pivot {
+    Zero(usize),
+    One(usize),
+    Two(usize, usize),
+}
+
+/// Numeric factor of a matrix with the pattern of an [`Analysis`], with its workspace
+/// (kept across factorizations, so that repeated factorizations do not allocate once the
+/// buffers have grown to their size).
+#[derive(Clone, Debug)]
+pub struct Factor {
+    // Result of the last factorization, per front.
+    fr_nf: Vec<usize>,
+    fr_ne: Vec<usize>,
+    fr_idx_off: Vec<usize>,
+    fr_l_off: Vec<usize>,
+    fr_piv_off: Vec<usize>,
+    fr_idx: Vec<usize>,
+    l_val: Vec<f64>,
+    /// Per eliminated variable (in elimination order): kind and `D⁻¹` entries
+    /// (1×1: `1/d`, -; 2×2 first: `(D⁻¹)₁₁`, `(D⁻¹)₂₁`; 2×2 second: `(D⁻¹)₂₂`, -).
+    piv_kind: Vec<u8>,
+    dinv_a: Vec<f64>,
+    dinv_b: Vec<f64>,
+    // Workspace.
+    front: Vec<f64>,
+    fidx: Vec<usize>,
+    map: Vec<usize>,
+    cb_stack: Vec<Cb>,
+    cb_idx: Vec<usize>,
+    cb_val: Vec<f64>,
+    /// `D` of the current front (not inverted): diagonal and sub-diagonal.
+    d_diag: Vec<f64>,
+    d_sub: Vec<f64>,
+    w: Vec<f64>,
+    x: Vec<f64>,
+    xl: Vec<f64>,
+    // State.
+    factorized: bool,
+    inertia: Inertia,
+    stats: Stats,
+    zero_tol_rel: f64,
+}
+
+impl Factor {
+    /// Empty factor for matrices with the pattern of `analysis`.
+    pub fn new(analysis: &Analysis) -> Factor {
+        let ns = analysis.supernodes();
+        let n = analysis.n;
+        Factor {
+            fr_nf: Vec::with_capacity(ns),
+            fr_ne: Vec::with_capacity(ns),
+            fr_idx_off: Vec::with_capacity(ns),
+            fr_l_off: Vec::with_capacity(ns),
+            fr_piv_off: Vec::with_capacity(ns),
+            fr_idx: Vec::new(),
+            l_val: Vec::new(),
+            piv_kind: Vec::with_capacity(n),
+            dinv_a: Vec::with_capacity(n),
+            dinv_b: Vec::with_capacity(n),
+            front: Vec::new(),
+            fidx: Vec::new(),
+            map: Vec::new(),
+            cb_stack: Vec::new(),
+            cb_idx: Vec::new(),
+            cb_val: Vec::new(),
+            d_diag: Vec::new(),
+            d_sub: Vec::new(),
+            w: Vec::new(),
+            x: vec![0.0; n],
+            xl: Vec::new(),
+            factorized: false,
+            inertia: Inertia::default(),
+            stats: Stats::default(),
+            zero_tol_rel: DEFAULT_ZERO_TOL_REL,
+        }
+    }
+
+    /// Sets the relative zero-pivot tolerance (see the crate documentation); `rel >= 0`.
+    pub fn set_zero_tol_rel(&mut self, rel: f64) {
+        self.zero_tol_rel = rel.max(0.0);
+    }
+
+    /// Statistics of the last factorization.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Inertia of the last successful factorization.
+    pub fn inertia(&self) -> Inertia {
+        self.inertia
+    }
+
+    /// Factorizes the matrix whose upper-triangle entries are `values`, in the order of the
+    /// `cols` given to [`Analysis::new`] (duplicates summed), with the pivot threshold
+    /// `pivot_tol = u ∈ (0, 0.5]`. Returns the inertia; a singular matrix is not an error
+    /// (`zero > 0`).
+    pub fn factorize(
+        &mut self,
+        analysis: &Analysis,
+        values: &[f64],
+        pivot_tol: f64,
+    ) -> Result<Inertia, LdlError> {
+        self.factorized = false;
+        if values.len() != analysis.nnz {
+            return Err(LdlError::ValuesLength {
+                got: values.len(),
+                expected: analysis.nnz,
+            });
+        }
+        // `!(u > 0 && u <= 0.5)` written without negation of a float comparison.
+        let u_ok = pivot_tol > 0.0 && pivot_tol <= 0.5;
+        if !u_ok {
+            return Err(LdlError::PivotTol(pivot_tol));
+        }
+        let mut amax = 0.0f64;
+        for (index, &v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(LdlError::NonFinite { index });
+            }
+            amax = amax.max(v.abs());
+        }
+        let ztol = self.zero_tol_rel * amax;
+        let u = pivot_tol;
+
+        self.fr_nf.clear();
+        self.fr_ne.clear();
+        self.fr_idx_off.clear();
+        self.fr_l_off.clear();
+        self.fr_piv_off.clear();
+        self.fr_idx.clear();
+        self.l_val.clear();
+        self.piv_kind.clear();
+        self.dinv_a.clear();
+        self.dinv_b.clear();
+        self.cb_stack.clear();
+        self.cb_idx.clear();
+        self.cb_val.clear();
+        let mut stats = Stats::default();
+        let mut inertia = Inertia::default();
+
+        let ns = analysis.supernodes();
+        stats.fronts = ns;
+        for s in 0..ns {
+            let f0 = analysis.sn_first[s];
+            let k = analysis.sn_first[s + 1] - f0;
+            let st = &analysis.st_idx[analysis.st_ptr[s]..analysis.st_ptr[s + 1]];
+            let m = st.len() - k;
+            let (c0, c1) = (analysis.ch_ptr[s], analysis.ch_ptr[s + 1]);
+            let nch = c1 - c0;
+            let first_cb = self.cb_stack.len() - nch;
+            let d: usize = self.cb_stack[first_cb..].iter().map(|c| c.delayed).sum();
+            let p = k + d;
+            let nf = p + m;
+            stats.max_front = stats.max_front.max(nf);
+
+            // Front indices: own columns, delayed, static rows below.
+            self.fidx.clear();
+            self.fidx.extend_from_slice(&st[..k]);
+            self.fidx.resize(p, NONE);
+            self.fidx.extend_from_slice(&st[k..]);
+
+            let front = &mut self.front;
+            front.clear();
+            front.resize(nf * nf, 0.0);
+            // Original entries.
+            for &(e, lr, lc) in &analysis.am[analysis.am_ptr[s]..analysis.am_ptr[s + 1]] {
+                let lr = lr as usize;
+                let r = if lr < k { lr } else { lr + d };
+                front[lc as usize * nf + r] += values[e as usize];
+            }
+            // Children's contribution blocks.
+            let mut dslot = k;
+            for (ci, &child) in analysis.ch_idx[c0..c1].iter().enumerate() {
+                let cb = self.cb_stack[first_cb + ci];
+                let rel = &analysis.rel_idx[analysis.rel_ptr[child]..analysis.rel_ptr[child + 1]];
+                self.map.clear();
+                for t in 0..cb.delayed {
+                    self.fidx[dslot + t] = self.cb_idx[cb.idx_off + t];
+                    self.map.push(dslot + t);
+                }
+                dslot += cb.delayed;
+                self.map
+                    .extend(rel.iter().map(|&r| if r < k { r } else { r + d }));
+                let vals = &self.cb_val[cb.val_off..];
+                let mut off = 0;
+                for tj in 0..cb.size {
+                    let pj = self.map[tj];
+                    let len = cb.size - tj;
+                    for (&pi, &v) in self.map[tj..].iter().zip(&vals[off..off + len]) {
+                        let (hi, lo) = if pi >= pj { (pi, pj) } else { (pj, pi) };
+                        front[lo * nf + hi] += v;
+                    }
+                    off += len;
+                }
+            }
+            if nch > 0 {
+                let cb = self.cb_stack[first_cb];
+                self.cb_idx.truncate(cb.idx_off);
+                self.cb_val.truncate(cb.val_off);
+                self.cb_stack.truncate(first_cb);
+            }
+            // Fully summed block: mirror the lower triangle.
+            for j in 0..p {
+                for i in j + 1..p {
+                    front[i * nf + j] = front[j * nf + i];
+                }
+            }
+
+            // Eliminate.
+            self.d_diag.clear();
+            self.d_sub.clear();
+            let is_root = analysis.sn_parent[s] == NONE;
+            let mut fs = FrontState {
+                a: front,
+                nf,
+                p,
+                fidx: &mut self.fidx,
+                kinds: &mut self.piv_kind,
+                d_diag: &mut self.d_diag,
+                d_sub: &mut self.d_sub,
+                stats: &mut stats,
+            };
+            let mut q = fs.eliminate(0, u, ztol);
+            if is_root {
+                while q < p {
+                    q = fs.forced(q, ztol);
+                    q = fs.eliminate(q, u, ztol);
+                }
+            }
+            let e = q;
+            fs.stats.delayed += p - e;
+            // Contribution block update: lower triangle of A[p.., p..] -= L D Lᵀ.
+            schur_update(
+                front,
+                nf,
+                p,
+                e,
+                &self.d_diag,
+                &self.d_sub,
+                &mut self.w,
+                &mut stats,
+            );
+
+            // Store L and the pivots.
+            self.fr_nf.push(nf);
+            self.fr_ne.push(e);
+            self.fr_idx_off.push(self.fr_idx.len());
+            self.fr_l_off.push(self.l_val.len());
+            self.fr_piv_off.push(self.dinv_a.len());
+            self.fr_idx.extend_from_slice(&self.fidx);
+            self.l_val.extend_from_slice(&front[..e * nf]);
+            stats.factor_nnz += e * nf - e * (e + 1) / 2 + e;
+            let kinds_start = self.piv_kind.len() - e;
+            let mut t = 0;
+            while t < e {
+                match self.piv_kind[kinds_start + t] {
+                    K_ONE => {
+                        let dv = self.d_diag[t];
+                        self.dinv_a.push(1.0 / dv);
+                        self.dinv_b.push(0.0);
+                        if dv > 0.0 {
+                            inertia.positive += 1;
+                        } else {
+                            inertia.negative += 1;
+                        }
+                        t += 1;
+                    }
+                    K_TWO_A => {
+                        let (a, b, c) = (self.d_diag[t], self.d_sub[t], self.d_diag[t + 1]);
+                        let det = a * c - b * b;
+                        self.dinv_a.push(c / det);
+                        self.dinv_b.push(-b / det);
+                        self.dinv_a.push(a / det);
+                        self.dinv_b.push(0.0);
+                        if det < 0.0 {
+                            inertia.positive += 1;
+                            inertia.negative += 1;
+                        } else if a + c > 0.0 {
+                            inertia.positive += 2;
+                        } else {
+                            inertia.negative += 2;
+                        }
+                        t += 2;
+                    }
+                    _ => {
+                        self.dinv_a.push(0.0);
+                        self.dinv_b.push(0.0);
+                        inertia.zero += 1;
+                        t += 1;
+                    }
+                }
+            }
+            // Push the contribution block.
+            if nf > e {
+                let size = nf - e;
+                let cb = Cb {
+                    size,
+                    delayed: p - e,
+                    idx_off: self.cb_idx.len(),
+                    val_off: self.cb_val.len(),
+                };
+                self.cb_idx.extend_from_slice(&self.fidx[e..]);
+                for j in e..nf {
+                    self.cb_val
+                        .extend_from_slice(&front[j * nf + j..(j + 1) * nf]);
+                }
+                self.cb_stack.push(cb);
+            }
+        }
+        stats.zero_pivots = inertia.zero;
+        self.stats = stats;
+        self.inertia = inertia;
+        self.factorized = true;
+        Ok(inertia)
+    }
+
+    /// Solves `K x = b` in place (`b` is overwritten by `x`). Requires a successful,
+    /// non-singular factorization.
+    pub fn solve(&mut self, analysis: &Analysis, b: &mut [f64]) -> Result<(), LdlError> {
+        if !self.factorized {
+            return Err(LdlError::NotFactorized);
+        }
+        if self.inertia.zero > 0 {
+            return Err(LdlError::Singular {
+                zero: self.inertia.zero,
+            });
+        }
+        let n = analysis.n;
+        if b.len() != n {
+            return Err(LdlError::RhsLength {
+                got: b.len(),
+                expected: n,
+            });
+        }
+        self.x.resize(n, 0.0);
+        for (x, &pk) in self.x.iter_mut().zip(&analysis.perm) {
+            *x = b[pk];
+        }
+        let nfr = self.fr_nf.len();
+        // Forward substitution and diagonal.
+        for f in 0..nfr {
+            let (nf, e) = (self.fr_nf[f], self.fr_ne[f]);
+            if e == 0 {
+                continue;
+            }
+            let idx = &self.fr_idx[self.fr_idx_off[f]..self.fr_idx_off[f] + nf];
+            let l = &self.l_val[self.fr_l_off[f]..self.fr_l_off[f] + e * nf];
+            self.xl.clear();
+            self.xl.extend(idx.iter().map(|&g| self.x[g]));
+            let xl = &mut self.xl;
+            for q in 0..e {
+                let xq = xl[q];
+                if xq != 0.0 {
+                    let col = &l[q * nf..(q + 1) * nf];
+                    for (xi, &li) in xl[q + 1..].iter_mut().zip(&col[q + 1..]) {
+                        *xi -= li * xq;
+                    }
+                }
+            }
+            let po = self.fr_piv_off[f];
+            let mut q = 0;
+            while q < e {
+                if self.piv_kind[po + q] == K_TWO_A {
+                    let (x0, x1) = (xl[q], xl[q + 1]);
+                    let (a, b2, c) = (
+                        self.dinv_a[po + q],
+                        self.dinv_b[po + q],
+                        self.dinv_a[po + q + 1],
+                    );
+                    xl[q] = a * x0 + b2 * x1;
+                    xl[q + 1] = b2 * x0 + c * x1;
+                    q += 2;
+                } else {
+                    xl[q] *= self.dinv_a[po + q];
+                    q += 1;
+                }
+            }
+            for (&g, &v) in idx.iter().zip(xl.iter()) {
+                self.x[g] = v;
+            }
+        }
+        // Backward substitution.
+        for f in (0..nfr).rev() {
+            let (nf, e) = (self.fr_nf[f], self.fr_ne[f]);
+            if e == 0 {
+                continue;
+            }
+            let idx = &self.fr_idx[self.fr_idx_off[f]..self.fr_idx_off[f] + nf];
+            let l = &self.l_val[self.fr_l_off[f]..self.fr_l_off[f] + e * nf];
+            self.xl.clear();
+            self.xl.extend(idx.iter().map(|&g| self.x[g]));
+            let xl = &mut self.xl;
+            for q in (0..e).rev() {
+                let col = &l[q * nf..(q + 1) * nf];
+                let s: f64 = xl[q + 1..]
+                    .iter()
+                    .zip(&col[q + 1..])
+                    .map(|(x, l)| x * l)
+                    .sum();
+                xl[q] -= s;
+            }
+            for (&g, &v) in idx[..e].iter().zip(xl.iter()) {
+                self.x[g] = v;
+            }
+        }
+        for (x, &pk) in self.x.iter().zip(&analysis.perm) {
+            b[pk] = *x;
+        }
+        Ok(())
+    }
+}
+
+/// A front being eliminated: dense `nf × nf` column-major, the `p × p` fully summed block
+/// kept as a full symmetric matrix, the rest as the lower triangle.
+struct FrontState<'a> {
+    a: &'a mut [f64],
+    nf: usize,
+    p: usize,
+    fidx: &'a mut [usize],
+    kinds: &'a mut Vec<u8>,
+    d_diag: &'a mut Vec<f64>,
+    d_sub: &'a mut Vec<f64>,
+    stats: &'a mut Stats,
+}
+
+impl FrontState<'_> {
+    /// Threshold pivoting from position `q`; returns the number of variables eliminated
+    /// when no remaining fully summed column is acceptable.
+    fn eliminate(&mut self, mut q: usize, u: f64, ztol: f64) -> usize {
+        let (nf, p) = (self.nf, self.p);
+        while q < p {
+            let mut chosen = None;
+            for cand in q..p {
+                let col = &self.a[cand * nf..(cand + 1) * nf];
+                let diag = col[cand].abs();
+                let mut amax = 0.0f64;
+                let mut rmax = 0.0f64;
+                let mut r = NONE;
+                for (i, &v) in col.iter().enumerate().skip(q) {
+                    if i == cand {
+                        continue;
+                    }
+                    let v = v.abs();
+                    amax = amax.max(v);
+                    if i < p && v > rmax {
+                        rmax = v;
+                        r = i;
+                    }
+                }
+                if amax <= ztol && diag <= ztol {
+                    chosen = Some(Pivot::Zero(cand));
+                    break;
+                }
+                if diag >= u * amax {
+                    chosen = Some(Pivot::One(cand));
+                    break;
+                }
+                if r != NONE {
+                    let colr = &self.a[r * nf..(r + 1) * nf];
+                    let (acc, arr, arc) = (col[cand], colr[r], col[r]);
+                    let mut gc = 0.0f64;
+                    let mut gr = 0.0f64;
+                    for (i, (&vc, &vr)) in col.iter().zip(colr).enumerate().skip(q) {
+                        if i != cand && i != r {
+                            gc = gc.max(vc.abs());
+                            gr = gr.max(vr.abs());
+                        }
+                    }
+                    let det = acc * arr - arc * arc;
+                    let adet = det.abs();
+                    if adet > 0.0
+                        && (arr.abs() * gc + arc.abs() * gr) * u <= adet
+                        && (arc.abs() * gc + acc.abs() * gr) * u <= adet
+                    {
+                        chosen = Some(Pivot::Two(cand, r));
+                        break;
+                    }
+                }
+            }
+            match chosen {
+                None => break,
+                Some(piv) => q = self.apply(q, piv),
+            }
+        }
+        q
+    }
+
+    /// Complete (Bunch–Parlett) pivoting step on the remaining fully summed block of a root
+    /// front; all remaining columns become zero pivots when the block is negligible.
+    fn forced(&mut self, q: usize, ztol: f64) -> usize {
+        let (nf, p) = (self.nf, self.p);
+        let mut dmax = 0.0f64;
+        let mut dk = q;
+        let mut omax = 0.0f64;
+        let mut oc = (q, q);
+        for j in q..p {
+            let col = &self.a[j * nf..(j + 1) * nf];
+            if col[j].abs() > dmax {
+                dmax = col[j].abs();
+                dk = j;
+            }
+            for (i, &v) in col.iter().enumerate().take(p).skip(j + 1) {
+                if v.abs() > omax {
+                    omax = v.abs();
+                    oc = (j, i);
+                }
+            }
+        }
+        self.stats.forced_pivots += 1;
+        if dmax <= ztol && omax <= ztol {
+            let mut q = q;
+            while q < p {
+                q = self.apply(q, Pivot::Zero(q));
+            }
+            return q;
+        }
+        if dmax >= 0.5 * omax {
+            self.apply(q, Pivot::One(dk))
+        } else {
+            self.apply(q, Pivot::Two(oc.0, oc.1))
+        }
+    }
+
+    /// Symmetric swap of fully summed positions `x` and `y`.
+    fn swap(&mut self, x: usize, y: usize) {
+        if x == y {
+            return;
+        }
+        let (x, y) = if x < y { (x, y) } else { (y, x) };
+        let nf = self.nf;
+        let (lo, hi) = self.a.split_at_mut(y * nf);
+        lo[x * nf..(x + 1) * nf].swap_with_slice(&mut hi[..nf]);
+        for c in 0..self.p {
+            self.a.swap(c * nf + x, c * nf + y);
+        }
+        self.fidx.swap(x, y);
+    }
+
+    /// Moves the pivot to position `q`, eliminates it; returns the next position.
+    fn apply(&mut self, q: usize, piv: Pivot) -> usize {
+        let (nf, p) = (self.nf, self.p);
+        match piv {
+            Pivot::Zero(c) => {
+                self.swap(q, c);
+                for v in &mut self.a[q * nf + q + 1..(q + 1) * nf] {
+                    *v = 0.0;
+                }
+                self.kinds.push(K_ZERO);
+                self.d_diag.push(0.0);
+                self.d_sub.push(0.0);
+                q + 1
+            }
+            Pivot::One(c) => {
+                self.swap(q, c);
+                let d = self.a[q * nf + q];
+                let (left, right) = self.a.split_at_mut((q + 1) * nf);
+                let pc = &mut left[q * nf..];
+                for (cc, colc) in right.chunks_exact_mut(nf).take(p - q - 1).enumerate() {
+                    let w = pc[q + 1 + cc] / d;
+                    if w != 0.0 {
+                        for (x, &l) in colc[q + 1..].iter_mut().zip(&pc[q + 1..]) {
+                            *x -= l * w;
+                        }
+                    }
+                }
+                let dinv = 1.0 / d;
+                for v in &mut pc[q + 1..] {
+                    *v *= dinv;
+                }
+                self.stats.flops += (2 * (nf - q - 1) * (p - q - 1) + (nf - q - 1)) as u64;
+                self.kinds.push(K_ONE);
+                self.d_diag.push(d);
+                self.d_sub.push(0.0);
+                q + 1
+            }
+            Pivot::Two(c, r) => {
+                self.swap(q, c);
+                let r = if r == q { c } else { r };
+                self.swap(q + 1, r);
+                let a = self.a[q * nf + q];
+                let b = self.a[q * nf + q + 1];
+                let cc = self.a[(q + 1) * nf + q + 1];
+                let det = a * cc - b * b;
+                let (i11, i12, i22) = (cc / det, -b / det, a / det);
+                let (left, right) = self.a.split_at_mut((q + 2) * nf);
+                let (p0, p1) = left[q * nf..].split_at_mut(nf);
+                for (t, colc) in right.chunks_exact_mut(nf).take(p - q - 2).enumerate() {
+                    let row = q + 2 + t;
+                    let (w0, w1) = (p0[row], p1[row]);
+                    let v0 = i11 * w0 + i12 * w1;
+                    let v1 = i12 * w0 + i22 * w1;
+                    for ((x, &l0), &l1) in
+                        colc[q + 2..].iter_mut().zip(&p0[q + 2..]).zip(&p1[q + 2..])
+                    {
+                        *x -= l0 * v0 + l1 * v1;
+                    }
+                }
+                for (x0, x1) in p0[q + 2..].iter_mut().zip(p1[q + 2..].iter_mut()) {
+                    let (w0, w1) = (*x0, *x1);
+                    *x0 = i11 * w0 + i12 * w1;
+                    *x1 = i12 * w0 + i22 * w1;
+                }
+                p0[q + 1] = 0.0;
+                self.stats.flops += (4 * (nf - q - 2) * (p - q - 2) + 6 * (nf - q - 2)) as u64;
+                self.stats.two_by_two += 1;
+                self.kinds.push(K_TWO_A);
+                self.kinds.push(K_TWO_B);
+                self.d_diag.push(a);
+                self.d_diag.push(cc);
+                self.d_sub.push(b);
+                self.d_sub.push(0.0);
+                q + 2
+            }
+        }
+    }
+}
+
+/// `A[p.., p..] -= L[p.., ..e] D Lᵀ` on the lower triangle of the contribution block.
+#[allow(clippy::needless_range_loop)]
+fn schur_update(
+    a: &mut [f64],
+    nf: usize,
+    p: usize,
+    e: usize,
+    d_diag: &[f64],
+    d_sub: &[f64],
+    w: &mut Vec<f64>,
+    stats: &mut Stats,
+) {
+    if e == 0 || nf == p {
+        return;
+    }
+    let (l, cb) = a.split_at_mut(p * nf);
+    w.clear();
+    w.resize(e, 0.0);
+    for j in p..nf {
+        // w = D Lᵀ[:, j].
+        let mut q = 0;
+        while q < e {
+            if q + 1 < e && d_sub[q] != 0.0 {
+                let (x0, x1) = (l[q * nf + j], l[(q + 1) * nf + j]);
+                w[q] = d_diag[q] * x0 + d_sub[q] * x1;
+                w[q + 1] = d_sub[q] * x0 + d_diag[q + 1] * x1;
+                q += 2;
+            } else {
+                w[q] = d_diag[q] * l[q * nf + j];
+                q += 1;
+            }
+        }
+        let col = &mut cb[(j - p) * nf + j..(j - p + 1) * nf];
+        let mut q = 0;
+        while q + 4 <= e {
+            let (w0, w1, w2, w3) = (w[q], w[q + 1], w[q + 2], w[q + 3]);
+            let l0 = &l[q * nf + j..(q + 1) * nf];
+            let l1 = &l[(q + 1) * nf + j..(q + 2) * nf];
+            let l2 = &l[(q + 2) * nf + j..(q + 3) * nf];
+            let l3 = &l[(q + 3) * nf + j..(q + 4) * nf];
+            for i in 0..col.len() {
+                col[i] -= l0[i] * w0 + l1[i] * w1 + l2[i] * w2 + l3[i] * w3;
+            }
+            q += 4;
+        }
+        while q < e {
+            let wq = w[q];
+            let lq = &l[q * nf + j..(q + 1) * nf];
+            for (x, &li) in col.iter_mut().zip(lq) {
+                *x -= li * wq;
+            }
+            q += 1;
+        }
+    }
+    let m = (nf - p) as u64;
+    stats.flops += (e as u64) * m * (m + 1);
+}
