@@ -96,11 +96,11 @@ impl Analysis {
             let (f, l) = (sn_first[s], sn_first[s + 1]);
             let start = st_idx.len();
             st_idx.extend(f..l);
-            for j in f..l {
-                mark[j] = s;
+            for x in &mut mark[f..l] {
+                *x = s;
             }
-            for j in f..l {
-                for &r in &colsl[j] {
+            for col in &colsl[f..l] {
+                for &r in col {
                     if mark[r] != s {
                         mark[r] = s;
                         st_idx.push(r);
@@ -193,6 +193,17 @@ impl Analysis {
     /// Matrix order.
     pub fn n(&self) -> usize {
         self.n
+    }
+
+    /// Elimination order: `permutation()[k]` is the original index of the `k`-th eliminated
+    /// variable (before delays reorder pivots within and across fronts).
+    pub fn permutation(&self) -> &[usize] {
+        &self.perm
+    }
+
+    /// First column (in the elimination order) of each supernode, followed by `n`.
+    pub fn supernode_starts(&self) -> &[usize] {
+        &self.sn_first
     }
 
     /// Number of supernodes (fronts).
@@ -349,8 +360,8 @@ fn postorder(parent: &[usize]) -> Vec<usize> {
     }
     let mut post = Vec::with_capacity(n);
     let mut stack = Vec::new();
-    for root in 0..n {
-        if parent[root] != NONE {
+    for (root, &pr) in parent.iter().enumerate() {
+        if pr != NONE {
             continue;
         }
         stack.push(root);
