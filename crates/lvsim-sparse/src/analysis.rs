@@ -32,9 +32,11 @@ pub struct Analysis {
     /// in the static structure of its parent.
     pub(crate) rel_ptr: Vec<usize>,
     pub(crate) rel_idx: Vec<usize>,
-    /// Original entries per supernode: (value index, local row, local column).
+    /// Original entries per supernode: value index and position `lc · nfs + lr` in the
+    /// static front (`nfs` = static structure length, `lr`/`lc` local row and column).
     pub(crate) am_ptr: Vec<usize>,
-    pub(crate) am: Vec<(u32, u32, u32)>,
+    pub(crate) am_val: Vec<u32>,
+    pub(crate) am_pos: Vec<u32>,
 }
 
 impl Analysis {
@@ -164,13 +166,19 @@ impl Analysis {
             bucket[fillp[s]] = (e, r, c);
             fillp[s] += 1;
         }
-        let mut am = Vec::with_capacity(bucket.len());
+        let mut am_val = Vec::with_capacity(bucket.len());
+        let mut am_pos = Vec::with_capacity(bucket.len());
         for s in 0..nsuper {
+            let nfs = st_ptr[s + 1] - st_ptr[s];
+            if nfs * nfs >= u32::MAX as usize {
+                return Err(LdlError::TooLarge { n });
+            }
             for (t, &r) in st_idx[st_ptr[s]..st_ptr[s + 1]].iter().enumerate() {
                 pos[r] = t;
             }
             for &(e, r, c) in &bucket[am_ptr[s]..am_ptr[s + 1]] {
-                am.push((e as u32, pos[r] as u32, (c - sn_first[s]) as u32));
+                am_val.push(e as u32);
+                am_pos.push(((c - sn_first[s]) * nfs + pos[r]) as u32);
             }
         }
         Ok(Analysis {
@@ -186,7 +194,8 @@ impl Analysis {
             rel_ptr,
             rel_idx,
             am_ptr,
-            am,
+            am_val,
+            am_pos,
         })
     }
 

@@ -60,7 +60,9 @@ pub struct Factor {
     /// `D` of the current front (not inverted): diagonal and sub-diagonal.
     d_diag: Vec<f64>,
     d_sub: Vec<f64>,
-    w: Vec<f64>,
+    /// `L D` of the current front's eliminated columns, rows `p..nf` (column-major, `nf − p`
+    /// rows): the unscaled pivot columns, used by the contribution-block update.
+    ubuf: Vec<f64>,
     x: Vec<f64>,
     xl: Vec<f64>,
     // State.
@@ -94,7 +96,7 @@ impl Factor {
             cb_val: Vec::new(),
             d_diag: Vec::new(),
             d_sub: Vec::new(),
-            w: Vec::new(),
+            ubuf: Vec::new(),
             x: vec![0.0; n],
             xl: Vec::new(),
             factorized: false,
@@ -189,13 +191,28 @@ impl Factor {
             self.fidx.extend_from_slice(&st[k..]);
 
             let front = &mut self.front;
-            front.clear();
-            front.resize(nf * nf, 0.0);
+            if front.len() < nf * nf {
+                front.resize(nf * nf, 0.0);
+            }
+            // Zero what is read: the fully summed columns, the lower triangle of the rest.
+            for j in 0..nf {
+                let from = if j < p { 0 } else { j };
+                front[j * nf + from..(j + 1) * nf].fill(0.0);
+            }
             // Original entries.
-            for &(e, lr, lc) in &analysis.am[analysis.am_ptr[s]..analysis.am_ptr[s + 1]] {
-                let lr = lr as usize;
-                let r = if lr < k { lr } else { lr + d };
-                front[lc as usize * nf + r] += values[e as usize];
+            let (a0, a1) = (analysis.am_ptr[s], analysis.am_ptr[s + 1]);
+            let am = analysis.am_val[a0..a1].iter().zip(&analysis.am_pos[a0..a1]);
+            if d == 0 {
+                for (&e, &pos) in am {
+                    front[pos as usize] += values[e as usize];
+                }
+            } else {
+                let nfs = k + m;
+                for (&e, &pos) in am {
+                    let (lc, lr) = (pos as usize / nfs, pos as usize % nfs);
+                    let r = if lr < k { lr } else { lr + d };
+                    front[lc * nf + r] += values[e as usize];
+                }
             }
             // Children's contribution blocks.
             let mut dslot = k;
@@ -212,14 +229,26 @@ impl Factor {
                     .extend(rel.iter().map(|&r| if r < k { r } else { r + d }));
                 let vals = &self.cb_val[cb.val_off..];
                 let mut off = 0;
-                for tj in 0..cb.size {
-                    let pj = self.map[tj];
-                    let len = cb.size - tj;
-                    for (&pi, &v) in self.map[tj..].iter().zip(&vals[off..off + len]) {
-                        let (hi, lo) = if pi >= pj { (pi, pj) } else { (pj, pi) };
-                        front[lo * nf + hi] += v;
+                if cb.delayed == 0 {
+                    // The map is increasing: the lower triangle maps to the lower triangle.
+                    for tj in 0..cb.size {
+                        let col = &mut front[self.map[tj] * nf..];
+                        let len = cb.size - tj;
+                        for (&pi, &v) in self.map[tj..].iter().zip(&vals[off..off + len]) {
+                            col[pi] += v;
+                        }
+                        off += len;
                     }
-                    off += len;
+                } else {
+                    for tj in 0..cb.size {
+                        let pj = self.map[tj];
+                        let len = cb.size - tj;
+                        for (&pi, &v) in self.map[tj..].iter().zip(&vals[off..off + len]) {
+                            let (hi, lo) = if pi >= pj { (pi, pj) } else { (pj, pi) };
+                            front[lo * nf + hi] += v;
+                        }
+                        off += len;
+                    }
                 }
             }
             if nch > 0 {
@@ -238,6 +267,7 @@ impl Factor {
             // Eliminate.
             self.d_diag.clear();
             self.d_sub.clear();
+            self.ubuf.clear();
             let is_root = analysis.sn_parent[s] == NONE;
             let mut fs = FrontState {
                 a: front,
@@ -247,6 +277,7 @@ impl Factor {
                 kinds: &mut self.piv_kind,
                 d_diag: &mut self.d_diag,
                 d_sub: &mut self.d_sub,
+                ubuf: &mut self.ubuf,
                 stats: &mut stats,
             };
             let mut q = fs.eliminate(0, u, ztol);
@@ -259,16 +290,7 @@ impl Factor {
             let e = q;
             fs.stats.delayed += p - e;
             // Contribution block update: lower triangle of A[p.., p..] -= L D Lᵀ.
-            schur_update(
-                front,
-                nf,
-                p,
-                e,
-                &self.d_diag,
-                &self.d_sub,
-                &mut self.w,
-                &mut stats,
-            );
+            schur_update(front, nf, p, e, &self.ubuf, &mut stats);
 
             // Store L and the pivots.
             self.fr_nf.push(nf);
@@ -449,6 +471,7 @@ struct FrontState<'a> {
     kinds: &'a mut Vec<u8>,
     d_diag: &'a mut Vec<f64>,
     d_sub: &'a mut Vec<f64>,
+    ubuf: &'a mut Vec<f64>,
     stats: &'a mut Stats,
 }
 
@@ -465,17 +488,17 @@ impl FrontState<'_> {
                 let mut amax = 0.0f64;
                 let mut rmax = 0.0f64;
                 let mut r = NONE;
-                for (i, &v) in col.iter().enumerate().skip(q) {
-                    if i == cand {
-                        continue;
-                    }
+                for (i, &v) in col[..p].iter().enumerate().skip(q) {
                     let v = v.abs();
-                    amax = amax.max(v);
-                    if i < p && v > rmax {
+                    if i != cand && v > rmax {
                         rmax = v;
                         r = i;
                     }
                 }
+                for &v in &col[p..] {
+                    amax = amax.max(v.abs());
+                }
+                amax = amax.max(rmax);
                 if amax <= ztol && diag <= ztol {
                     chosen = Some(Pivot::Zero(cand));
                     break;
@@ -574,6 +597,7 @@ impl FrontState<'_> {
                 for v in &mut self.a[q * nf + q + 1..(q + 1) * nf] {
                     *v = 0.0;
                 }
+                self.ubuf.resize(self.ubuf.len() + (nf - p), 0.0);
                 self.kinds.push(K_ZERO);
                 self.d_diag.push(0.0);
                 self.d_sub.push(0.0);
@@ -592,6 +616,7 @@ impl FrontState<'_> {
                         }
                     }
                 }
+                self.ubuf.extend_from_slice(&pc[p..]);
                 let dinv = 1.0 / d;
                 for v in &mut pc[q + 1..] {
                     *v *= dinv;
@@ -624,6 +649,8 @@ impl FrontState<'_> {
                         *x -= l0 * v0 + l1 * v1;
                     }
                 }
+                self.ubuf.extend_from_slice(&p0[p..]);
+                self.ubuf.extend_from_slice(&p1[p..]);
                 for (x0, x1) in p0[q + 2..].iter_mut().zip(p1[q + 2..].iter_mut()) {
                     let (w0, w1) = (*x0, *x1);
                     *x0 = i11 * w0 + i12 * w1;
@@ -644,53 +671,36 @@ impl FrontState<'_> {
     }
 }
 
-/// `A[p.., p..] -= L[p.., ..e] D Lᵀ` on the lower triangle of the contribution block.
-#[allow(clippy::needless_range_loop)]
-fn schur_update(
-    a: &mut [f64],
-    nf: usize,
-    p: usize,
-    e: usize,
-    d_diag: &[f64],
-    d_sub: &[f64],
-    w: &mut Vec<f64>,
-    stats: &mut Stats,
-) {
+/// `A[p.., p..] -= L[p.., ..e] (L D)[p.., ..e]ᵀ` on the lower triangle of the contribution
+/// block; `u` holds `L D` (rows `p..nf`, column-major).
+fn schur_update(a: &mut [f64], nf: usize, p: usize, e: usize, u: &[f64], stats: &mut Stats) {
     if e == 0 || nf == p {
         return;
     }
+    let m = nf - p;
     let (l, cb) = a.split_at_mut(p * nf);
-    w.clear();
-    w.resize(e, 0.0);
     for j in p..nf {
-        // w = D Lᵀ[:, j].
-        let mut q = 0;
-        while q < e {
-            if q + 1 < e && d_sub[q] != 0.0 {
-                let (x0, x1) = (l[q * nf + j], l[(q + 1) * nf + j]);
-                w[q] = d_diag[q] * x0 + d_sub[q] * x1;
-                w[q + 1] = d_sub[q] * x0 + d_diag[q + 1] * x1;
-                q += 2;
-            } else {
-                w[q] = d_diag[q] * l[q * nf + j];
-                q += 1;
-            }
-        }
-        let col = &mut cb[(j - p) * nf + j..(j - p + 1) * nf];
+        let jj = j - p;
+        let col = &mut cb[jj * nf + j..(jj + 1) * nf];
         let mut q = 0;
         while q + 4 <= e {
-            let (w0, w1, w2, w3) = (w[q], w[q + 1], w[q + 2], w[q + 3]);
+            let (w0, w1, w2, w3) = (
+                u[q * m + jj],
+                u[(q + 1) * m + jj],
+                u[(q + 2) * m + jj],
+                u[(q + 3) * m + jj],
+            );
             let l0 = &l[q * nf + j..(q + 1) * nf];
             let l1 = &l[(q + 1) * nf + j..(q + 2) * nf];
             let l2 = &l[(q + 2) * nf + j..(q + 3) * nf];
             let l3 = &l[(q + 3) * nf + j..(q + 4) * nf];
-            for i in 0..col.len() {
-                col[i] -= l0[i] * w0 + l1[i] * w1 + l2[i] * w2 + l3[i] * w3;
+            for ((((x, &a0), &a1), &a2), &a3) in col.iter_mut().zip(l0).zip(l1).zip(l2).zip(l3) {
+                *x -= a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3;
             }
             q += 4;
         }
         while q < e {
-            let wq = w[q];
+            let wq = u[q * m + jj];
             let lq = &l[q * nf + j..(q + 1) * nf];
             for (x, &li) in col.iter_mut().zip(lq) {
                 *x -= li * wq;
@@ -698,6 +708,6 @@ fn schur_update(
             q += 1;
         }
     }
-    let m = (nf - p) as u64;
+    let m = m as u64;
     stats.flops += (e as u64) * m * (m + 1);
 }

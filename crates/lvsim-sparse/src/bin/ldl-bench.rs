@@ -1,6 +1,8 @@
 //! Factorize/solve timing of the multifrontal LDLᵀ on the collocation-like KKT generator.
 //!
-//! `ldl-bench [R] [N...]`: `R` factorizations (default 50) for each `N` (default 100 200 400).
+//! `ldl-bench [R] [N...]`: `R` factorizations and `R` solves (default 50) for each `N`
+//! (default 100 200 400). `LDL_BENCH_SOLVES=S` sets the number of solves apart (e.g. 0 to
+//! count the factorizations alone under cachegrind).
 //! Instruction counts per factorization: run under `valgrind --tool=cachegrind
 //! --cache-sim=no` with `R` and `2R` and divide the difference by `R`.
 
@@ -34,12 +36,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t_f = t1.elapsed() / reps.max(1) as u32;
         let b: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.37).sin()).collect();
         let mut x = b.clone();
+        f.solve(&an, &mut x)?;
+        let solves: usize = match std::env::var("LDL_BENCH_SOLVES") {
+            Ok(v) => v.parse()?,
+            Err(_) => reps,
+        };
         let t2 = Instant::now();
-        for _ in 0..reps {
+        for _ in 0..solves {
             x.copy_from_slice(&b);
             f.solve(&an, &mut x)?;
         }
-        let t_s = t2.elapsed() / reps.max(1) as u32;
+        let t_s = t2.elapsed() / solves.max(1) as u32;
         let r = a.matvec(&x);
         let res = r
             .iter()
