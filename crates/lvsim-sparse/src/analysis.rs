@@ -215,6 +215,11 @@ impl Analysis {
         &self.sn_first
     }
 
+    /// Order of the static front of supernode `s` (its columns plus the rows below them).
+    pub fn front_order(&self, s: usize) -> usize {
+        self.st_ptr[s + 1] - self.st_ptr[s]
+    }
+
     /// Number of supernodes (fronts).
     pub fn supernodes(&self) -> usize {
         self.sn_first.len() - 1

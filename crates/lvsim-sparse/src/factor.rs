@@ -143,12 +143,13 @@ impl Factor {
         if !u_ok {
             return Err(LdlError::PivotTol(pivot_tol));
         }
-        let mut amax = 0.0f64;
-        for (index, &v) in values.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(LdlError::NonFinite { index });
-            }
-            amax = amax.max(v.abs());
+        // `v · 0` is 0 for finite `v`, NaN otherwise: one vectorizable pass.
+        let (amax, poison) = values
+            .iter()
+            .fold((0.0f64, 0.0f64), |(m, z), &v| (m.max(v.abs()), z + v * 0.0));
+        if poison.is_nan() {
+            let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            return Err(LdlError::NonFinite { index });
         }
         let ztol = self.zero_tol_rel * amax;
         let u = pivot_tol;
@@ -478,6 +479,7 @@ struct FrontState<'a> {
 impl FrontState<'_> {
     /// Threshold pivoting from position `q`; returns the number of variables eliminated
     /// when no remaining fully summed column is acceptable.
+    #[inline(never)]
     fn eliminate(&mut self, mut q: usize, u: f64, ztol: f64) -> usize {
         let (nf, p) = (self.nf, self.p);
         while q < p {
@@ -589,6 +591,7 @@ impl FrontState<'_> {
     }
 
     /// Moves the pivot to position `q`, eliminates it; returns the next position.
+    #[inline(never)]
     fn apply(&mut self, q: usize, piv: Pivot) -> usize {
         let (nf, p) = (self.nf, self.p);
         match piv {
@@ -672,41 +675,63 @@ impl FrontState<'_> {
 }
 
 /// `A[p.., p..] -= L[p.., ..e] (L D)[p.., ..e]ᵀ` on the lower triangle of the contribution
-/// block; `u` holds `L D` (rows `p..nf`, column-major).
+/// block; `u` holds `L D` (rows `p..nf`, column-major, `nf − p` rows). Register-blocked:
+/// 4 rows × 2 columns of the block accumulate over the `e` pivots at a time (the fronts are
+/// small, so loop overhead, not memory, bounds the plain column updates); the entry above
+/// the diagonal that a pair of columns computes lands in the unused upper triangle.
+#[inline(never)]
 fn schur_update(a: &mut [f64], nf: usize, p: usize, e: usize, u: &[f64], stats: &mut Stats) {
     if e == 0 || nf == p {
         return;
     }
     let m = nf - p;
     let (l, cb) = a.split_at_mut(p * nf);
-    for j in p..nf {
-        let jj = j - p;
-        let col = &mut cb[jj * nf + j..(jj + 1) * nf];
-        let mut q = 0;
-        while q + 4 <= e {
-            let (w0, w1, w2, w3) = (
-                u[q * m + jj],
-                u[(q + 1) * m + jj],
-                u[(q + 2) * m + jj],
-                u[(q + 3) * m + jj],
-            );
-            let l0 = &l[q * nf + j..(q + 1) * nf];
-            let l1 = &l[(q + 1) * nf + j..(q + 2) * nf];
-            let l2 = &l[(q + 2) * nf + j..(q + 3) * nf];
-            let l3 = &l[(q + 3) * nf + j..(q + 4) * nf];
-            for ((((x, &a0), &a1), &a2), &a3) in col.iter_mut().zip(l0).zip(l1).zip(l2).zip(l3) {
-                *x -= a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3;
+    let mut jj = 0;
+    while jj < m {
+        let two = jj + 1 < m;
+        let j = p + jj;
+        let mut i = j;
+        while i + 4 <= nf {
+            let mut c0 = [0.0f64; 4];
+            let mut c1 = [0.0f64; 4];
+            for q in 0..e {
+                let lq = &l[q * nf + i..q * nf + i + 4];
+                let w0 = u[q * m + jj];
+                let w1 = if two { u[q * m + jj + 1] } else { 0.0 };
+                for r in 0..4 {
+                    c0[r] += lq[r] * w0;
+                    c1[r] += lq[r] * w1;
+                }
             }
-            q += 4;
-        }
-        while q < e {
-            let wq = u[q * m + jj];
-            let lq = &l[q * nf + j..(q + 1) * nf];
-            for (x, &li) in col.iter_mut().zip(lq) {
-                *x -= li * wq;
+            let col0 = &mut cb[jj * nf + i..jj * nf + i + 4];
+            for r in 0..4 {
+                col0[r] -= c0[r];
             }
-            q += 1;
+            if two {
+                let col1 = &mut cb[(jj + 1) * nf + i..(jj + 1) * nf + i + 4];
+                for r in 0..4 {
+                    col1[r] -= c1[r];
+                }
+            }
+            i += 4;
         }
+        while i < nf {
+            let mut s0 = 0.0;
+            let mut s1 = 0.0;
+            for q in 0..e {
+                let lv = l[q * nf + i];
+                s0 += lv * u[q * m + jj];
+                if two {
+                    s1 += lv * u[q * m + jj + 1];
+                }
+            }
+            cb[jj * nf + i] -= s0;
+            if two {
+                cb[(jj + 1) * nf + i] -= s1;
+            }
+            i += 1;
+        }
+        jj += 2;
     }
     let m = m as u64;
     stats.flops += (e as u64) * m * (m + 1);
