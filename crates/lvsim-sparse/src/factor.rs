@@ -143,11 +143,23 @@ impl Factor {
         if !u_ok {
             return Err(LdlError::PivotTol(pivot_tol));
         }
-        // `v · 0` is 0 for finite `v`, NaN otherwise: one vectorizable pass.
-        let (amax, poison) = values
-            .iter()
-            .fold((0.0f64, 0.0f64), |(m, z), &v| (m.max(v.abs()), z + v * 0.0));
-        if poison.is_nan() {
+        // `v · 0` is 0 for finite `v`, NaN otherwise: one pass, four lanes (vectorizable).
+        let mut mx = [0.0f64; 4];
+        let mut poison = [0.0f64; 4];
+        let mut chunks = values.chunks_exact(4);
+        for ch in chunks.by_ref() {
+            for t in 0..4 {
+                let v = ch[t].abs();
+                mx[t] = if v > mx[t] { v } else { mx[t] };
+                poison[t] += ch[t] * 0.0;
+            }
+        }
+        for &v in chunks.remainder() {
+            mx[0] = if v.abs() > mx[0] { v.abs() } else { mx[0] };
+            poison[0] += v * 0.0;
+        }
+        let amax = mx[0].max(mx[1]).max(mx[2]).max(mx[3]);
+        if (poison[0] + poison[1] + poison[2] + poison[3]).is_nan() {
             let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(LdlError::NonFinite { index });
         }
@@ -611,14 +623,7 @@ impl FrontState<'_> {
                 let d = self.a[q * nf + q];
                 let (left, right) = self.a.split_at_mut((q + 1) * nf);
                 let pc = &mut left[q * nf..];
-                for (cc, colc) in right.chunks_exact_mut(nf).take(p - q - 1).enumerate() {
-                    let w = pc[q + 1 + cc] / d;
-                    if w != 0.0 {
-                        for (x, &l) in colc[q + 1..].iter_mut().zip(&pc[q + 1..]) {
-                            *x -= l * w;
-                        }
-                    }
-                }
+                rank1_update(&pc[q + 1..nf], &mut right[..(p - q - 1) * nf], nf, q + 1, 1.0 / d);
                 self.ubuf.extend_from_slice(&pc[p..]);
                 let dinv = 1.0 / d;
                 for v in &mut pc[q + 1..] {
@@ -679,6 +684,35 @@ impl FrontState<'_> {
 /// 4 rows × 2 columns of the block accumulate over the `e` pivots at a time (the fronts are
 /// small, so loop overhead, not memory, bounds the plain column updates); the entry above
 /// the diagonal that a pair of columns computes lands in the unused upper triangle.
+/// Rank-1 update of the fully summed columns in `cols` (each `nf` long, rows `r0..nf`):
+/// `cols[c][r0 + i] -= l[i] · l[c] · dinv` with `l` the unscaled pivot column (rows `r0..`);
+/// two columns at a time so that each load of `l` serves two updates.
+#[allow(clippy::needless_range_loop)] // equal-length slices indexed together vectorize best
+fn rank1_update(l: &[f64], cols: &mut [f64], nf: usize, r0: usize, dinv: f64) {
+    let len = l.len();
+    let mut pairs = cols.chunks_exact_mut(2 * nf);
+    let mut c = 0;
+    for pair in pairs.by_ref() {
+        let (a0, a1) = pair.split_at_mut(nf);
+        let (w0, w1) = (l[c] * dinv, l[c + 1] * dinv);
+        let x0 = &mut a0[r0..r0 + len];
+        let x1 = &mut a1[r0..r0 + len];
+        for i in 0..len {
+            x0[i] -= l[i] * w0;
+            x1[i] -= l[i] * w1;
+        }
+        c += 2;
+    }
+    let rest = pairs.into_remainder();
+    if !rest.is_empty() {
+        let w0 = l[c] * dinv;
+        let x0 = &mut rest[r0..r0 + len];
+        for i in 0..len {
+            x0[i] -= l[i] * w0;
+        }
+    }
+}
+
 #[inline(never)]
 fn schur_update(a: &mut [f64], nf: usize, p: usize, e: usize, u: &[f64], stats: &mut Stats) {
     if e == 0 || nf == p {
