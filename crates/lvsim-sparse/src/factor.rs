@@ -499,7 +499,17 @@ impl FrontState<'_> {
             for cand in q..p {
                 let col = &self.a[cand * nf..(cand + 1) * nf];
                 let diag = col[cand].abs();
-                let mut amax = 0.0f64;
+                // Largest off-diagonal magnitude of the column (rows q.., the diagonal skipped).
+                let amax = absmax(&col[q..cand]).max(absmax(&col[cand + 1..]));
+                if amax <= ztol && diag <= ztol {
+                    chosen = Some(Pivot::Zero(cand));
+                    break;
+                }
+                if diag >= u * amax {
+                    chosen = Some(Pivot::One(cand));
+                    break;
+                }
+                // Largest off-diagonal entry among the fully summed rows: the 2×2 partner.
                 let mut rmax = 0.0f64;
                 let mut r = NONE;
                 for (i, &v) in col[..p].iter().enumerate().skip(q) {
@@ -508,18 +518,6 @@ impl FrontState<'_> {
                         rmax = v;
                         r = i;
                     }
-                }
-                for &v in &col[p..] {
-                    amax = amax.max(v.abs());
-                }
-                amax = amax.max(rmax);
-                if amax <= ztol && diag <= ztol {
-                    chosen = Some(Pivot::Zero(cand));
-                    break;
-                }
-                if diag >= u * amax {
-                    chosen = Some(Pivot::One(cand));
-                    break;
                 }
                 if r != NONE {
                     let colr = &self.a[r * nf..(r + 1) * nf];
@@ -684,6 +682,23 @@ impl FrontState<'_> {
 /// 4 rows × 2 columns of the block accumulate over the `e` pivots at a time (the fronts are
 /// small, so loop overhead, not memory, bounds the plain column updates); the entry above
 /// the diagonal that a pair of columns computes lands in the unused upper triangle.
+/// Largest magnitude in `x` (0 for an empty slice); four lanes so that it vectorizes.
+fn absmax(x: &[f64]) -> f64 {
+    let mut m = [0.0f64; 4];
+    let mut ch = x.chunks_exact(4);
+    for c in ch.by_ref() {
+        for t in 0..4 {
+            let v = c[t].abs();
+            m[t] = if v > m[t] { v } else { m[t] };
+        }
+    }
+    for &v in ch.remainder() {
+        let v = v.abs();
+        m[0] = if v > m[0] { v } else { m[0] };
+    }
+    m[0].max(m[1]).max(m[2]).max(m[3])
+}
+
 /// Rank-1 update of the fully summed columns in `cols` (each `nf` long, rows `r0..nf`):
 /// `cols[c][r0 + i] -= l[i] · l[c] · dinv` with `l` the unscaled pivot column (rows `r0..`);
 /// two columns at a time so that each load of `l` serves two updates.
