@@ -37,6 +37,10 @@ pub struct Analysis {
     pub(crate) am_ptr: Vec<usize>,
     pub(crate) am_val: Vec<u32>,
     pub(crate) am_pos: Vec<u32>,
+    /// Input entries of each permuted variable's row of K (both triangles): used to set
+    /// the zero-pivot tolerance of a variable whose column became negligible.
+    pub(crate) var_ptr: Vec<usize>,
+    pub(crate) var_ent: Vec<u32>,
 }
 
 impl Analysis {
@@ -143,6 +147,7 @@ impl Analysis {
         // Assembly map of the original entries, bucketed by supernode.
         let mut am_ptr = vec![0usize; nsuper + 1];
         let mut ent: Vec<(usize, usize, usize)> = Vec::with_capacity(cols.len());
+        let mut var_ptr = vec![0usize; n + 1];
         for i in 0..n {
             for (e, &j) in cols
                 .iter()
@@ -154,10 +159,27 @@ impl Analysis {
                 let (r, c) = if a >= b { (a, b) } else { (b, a) };
                 am_ptr[sn_of[c] + 1] += 1;
                 ent.push((e, r, c));
+                var_ptr[r + 1] += 1;
+                if r != c {
+                    var_ptr[c + 1] += 1;
+                }
             }
         }
         for s in 0..nsuper {
             am_ptr[s + 1] += am_ptr[s];
+        }
+        for v in 0..n {
+            var_ptr[v + 1] += var_ptr[v];
+        }
+        let mut var_ent = vec![0u32; var_ptr[n]];
+        let mut vfill = var_ptr.clone();
+        for &(e, r, c) in &ent {
+            var_ent[vfill[r]] = e as u32;
+            vfill[r] += 1;
+            if r != c {
+                var_ent[vfill[c]] = e as u32;
+                vfill[c] += 1;
+            }
         }
         let mut fillp = am_ptr.clone();
         let mut bucket = vec![(0usize, 0usize, 0usize); ent.len()];
@@ -196,6 +218,8 @@ impl Analysis {
             am_ptr,
             am_val,
             am_pos,
+            var_ptr,
+            var_ent,
         })
     }
 

@@ -163,7 +163,13 @@ impl Factor {
             let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(LdlError::NonFinite { index });
         }
-        let ztol = self.zero_tol_rel * amax;
+        let zero = ZeroTest {
+            rel: self.zero_tol_rel,
+            global: self.zero_tol_rel * amax,
+            values,
+            var_ptr: &analysis.var_ptr,
+            var_ent: &analysis.var_ent,
+        };
         let u = pivot_tol;
 
         self.fr_nf.clear();
@@ -291,13 +297,14 @@ impl Factor {
                 d_diag: &mut self.d_diag,
                 d_sub: &mut self.d_sub,
                 ubuf: &mut self.ubuf,
+                zero: &zero,
                 stats: &mut stats,
             };
-            let mut q = fs.eliminate(0, u, ztol);
+            let mut q = fs.eliminate(0, u);
             if is_root {
                 while q < p {
-                    q = fs.forced(q, ztol);
-                    q = fs.eliminate(q, u, ztol);
+                    q = fs.forced(q);
+                    q = fs.eliminate(q, u);
                 }
             }
             let e = q;
@@ -474,6 +481,30 @@ impl Factor {
     }
 }
 
+/// Zero-pivot test: a column is negligible when its largest magnitude is at most
+/// `rel · max |K_vj|` over the variable's row of the input matrix (scale-invariant per
+/// variable). The row maximum is computed only for columns already below `rel · max |K|`.
+struct ZeroTest<'a> {
+    rel: f64,
+    global: f64,
+    values: &'a [f64],
+    var_ptr: &'a [usize],
+    var_ent: &'a [u32],
+}
+
+impl ZeroTest<'_> {
+    fn negligible(&self, colmax: f64, var: usize) -> bool {
+        if colmax > self.global {
+            return false;
+        }
+        let ents = &self.var_ent[self.var_ptr[var]..self.var_ptr[var + 1]];
+        let rowmax = ents
+            .iter()
+            .fold(0.0f64, |m, &e| m.max(self.values[e as usize].abs()));
+        colmax <= self.rel * rowmax
+    }
+}
+
 /// A front being eliminated: dense `nf × nf` column-major, the `p × p` fully summed block
 /// kept as a full symmetric matrix, the rest as the lower triangle.
 struct FrontState<'a> {
@@ -485,6 +516,7 @@ struct FrontState<'a> {
     d_diag: &'a mut Vec<f64>,
     d_sub: &'a mut Vec<f64>,
     ubuf: &'a mut Vec<f64>,
+    zero: &'a ZeroTest<'a>,
     stats: &'a mut Stats,
 }
 
@@ -492,7 +524,7 @@ impl FrontState<'_> {
     /// Threshold pivoting from position `q`; returns the number of variables eliminated
     /// when no remaining fully summed column is acceptable.
     #[inline(never)]
-    fn eliminate(&mut self, mut q: usize, u: f64, ztol: f64) -> usize {
+    fn eliminate(&mut self, mut q: usize, u: f64) -> usize {
         let (nf, p) = (self.nf, self.p);
         while q < p {
             let mut chosen = None;
@@ -501,7 +533,7 @@ impl FrontState<'_> {
                 let diag = col[cand].abs();
                 // Largest off-diagonal magnitude of the column (rows q.., the diagonal skipped).
                 let amax = absmax(&col[q..cand]).max(absmax(&col[cand + 1..]));
-                if amax <= ztol && diag <= ztol {
+                if self.zero.negligible(amax.max(diag), self.fidx[cand]) {
                     chosen = Some(Pivot::Zero(cand));
                     break;
                 }
@@ -551,7 +583,7 @@ impl FrontState<'_> {
 
     /// Complete (Bunch–Parlett) pivoting step on the remaining fully summed block of a root
     /// front; all remaining columns become zero pivots when the block is negligible.
-    fn forced(&mut self, q: usize, ztol: f64) -> usize {
+    fn forced(&mut self, q: usize) -> usize {
         let (nf, p) = (self.nf, self.p);
         let mut dmax = 0.0f64;
         let mut dk = q;
@@ -559,6 +591,12 @@ impl FrontState<'_> {
         let mut oc = (q, q);
         for j in q..p {
             let col = &self.a[j * nf..(j + 1) * nf];
+            // A negligible column (the whole remaining row of the Schur complement) is a zero
+            // eigenvalue.
+            if self.zero.negligible(absmax(&col[q..p]), self.fidx[j]) {
+                self.stats.forced_pivots += 1;
+                return self.apply(q, Pivot::Zero(j));
+            }
             if col[j].abs() > dmax {
                 dmax = col[j].abs();
                 dk = j;
@@ -571,13 +609,6 @@ impl FrontState<'_> {
             }
         }
         self.stats.forced_pivots += 1;
-        if dmax <= ztol && omax <= ztol {
-            let mut q = q;
-            while q < p {
-                q = self.apply(q, Pivot::Zero(q));
-            }
-            return q;
-        }
         if dmax >= 0.5 * omax {
             self.apply(q, Pivot::One(dk))
         } else {
@@ -621,7 +652,13 @@ impl FrontState<'_> {
                 let d = self.a[q * nf + q];
                 let (left, right) = self.a.split_at_mut((q + 1) * nf);
                 let pc = &mut left[q * nf..];
-                rank1_update(&pc[q + 1..nf], &mut right[..(p - q - 1) * nf], nf, q + 1, 1.0 / d);
+                rank1_update(
+                    &pc[q + 1..nf],
+                    &mut right[..(p - q - 1) * nf],
+                    nf,
+                    q + 1,
+                    1.0 / d,
+                );
                 self.ubuf.extend_from_slice(&pc[p..]);
                 let dinv = 1.0 / d;
                 for v in &mut pc[q + 1..] {

@@ -39,9 +39,12 @@
 //!   off-diagonal entry, else a 2×2 on that entry; cf. Bunch & Kaufman 1977 for the 1×1/2×2
 //!   choice): [`Stats::forced_pivots`] counts them.
 //! * **Zero pivots**: a fully summed column whose entries (diagonal included, over the whole
-//!   front) are all at most `ε_zero = zero_tol_rel · max_ij |K_ij|` in magnitude is a zero
-//!   row/column of the current Schur complement: it counts as a zero eigenvalue, its `L`
-//!   column is set to zero, and [`Factor::solve`] refuses the singular factor. The default
+//!   front) are all at most `zero_tol_rel · max_j |K_vj|` in magnitude, the maximum taken
+//!   over the variable's own row of the input `K`, is a zero row/column of the current Schur
+//!   complement (the row cancelled out): it counts as a zero eigenvalue, its `L` column is set
+//!   to zero, and [`Factor::solve`] refuses the singular factor. Judging each variable
+//!   against its own row keeps the test scale-invariant (IPOPT's `Σ` spans many decades, so
+//!   a tolerance relative to `max |K|` would call well-scaled small rows zero). The default
 //!   `zero_tol_rel` is [`DEFAULT_ZERO_TOL_REL`] (1e-14, about 45 ε: the rounding noise left
 //!   where an exactly dependent row cancels), settable by [`Factor::set_zero_tol_rel`].
 //! * **Inertia** by Sylvester's law from the block-diagonal `D`: a 1×1 pivot counts by its
@@ -72,7 +75,8 @@ pub use analysis::Analysis;
 pub use factor::Factor;
 
 /// Default relative zero-pivot tolerance: a fully summed column whose entries are all at most
-/// `DEFAULT_ZERO_TOL_REL · max |K_ij|` is a zero eigenvalue.
+/// `DEFAULT_ZERO_TOL_REL · max_j |K_vj|` (its variable's row of the input) is a zero
+/// eigenvalue.
 pub const DEFAULT_ZERO_TOL_REL: f64 = 1e-14;
 
 /// Inertia of the factorized matrix: numbers of positive, negative and zero eigenvalues.

@@ -248,6 +248,55 @@ fn val_singular_zero_row_and_rank_one_block() {
     ));
 }
 
+/// Zero pivots are judged per variable (against its own row of K), as IPOPT's matrices need:
+/// a barrier term `Σ = 1e12` on some variables makes `max |K|` huge, and rows of other
+/// variables scaled by `1e-3` (congruence `S K S`) then lie below `1e-14 · max |K|` although
+/// the matrix is far from singular. Reference: the eigenvalues of the congruent, well-scaled
+/// `D K' D` (`D = 1e-6` on the `Σ` variables), whose inertia is that of `K'` (Sylvester).
+#[test]
+fn val_badly_scaled_rows_are_not_zero_pivots() {
+    let mut checked = 0;
+    for seed in 0..10u64 {
+        let nh = 30;
+        let a = random_kkt(nh, 12, 0.1, false, seed);
+        let big = |i: usize| i < nh && i % 5 == 1;
+        let small = |i: usize| i % 7 == 3 && !big(i);
+        let mut scaled_ref = a.clone(); // D K' D
+        let mut input = a.clone(); // S K' S
+        for i in 0..a.n {
+            for p in a.row_ptr[i]..a.row_ptr[i + 1] {
+                let j = a.cols[p];
+                let v = a.vals[p] + if i == j && big(i) { 1e12 } else { 0.0 }; // K' = K + Σ
+                let d = |k: usize| if big(k) { 1e-6 } else { 1.0 };
+                let sc = |k: usize| if small(k) { 1e-3 } else { 1.0 };
+                scaled_ref.vals[p] = d(i) * d(j) * v;
+                input.vals[p] = sc(i) * sc(j) * v;
+            }
+        }
+        // random_kkt stores every diagonal of H, so the Σ landed on stored entries. A seed
+        // whose constraint rows lose rank without the Σ variables (an eigenvalue ~1e-12
+        // relative: inertia not determined in floating point) is skipped.
+        let reference = dense_inertia(&scaled_ref);
+        if reference.zero > 0 {
+            continue;
+        }
+        checked += 1;
+        let an = Analysis::new(input.n, &input.row_ptr, &input.cols).unwrap();
+        let mut f = Factor::new(&an);
+        assert_eq!(
+            f.factorize(&an, &input.vals, U).unwrap(),
+            reference,
+            "seed {seed}"
+        );
+        let b: Vec<f64> = (0..input.n).map(|i| (i as f64).sin()).collect();
+        let mut x = b.clone();
+        f.solve(&an, &mut x).unwrap();
+        let be = backward_error(&input, &x, &b);
+        assert!(be < RESID_TOL, "seed {seed}: backward error {be:e}");
+    }
+    assert!(checked >= 5, "only {checked} seeds checked");
+}
+
 #[test]
 fn val_refactorize_reuses_workspace_and_matches() {
     let a = collocation_kkt(20, 3);
