@@ -776,7 +776,11 @@ fn schur_update(a: &mut [f64], nf: usize, p: usize, e: usize, u: &[f64], stats: 
     while jj < m {
         let two = jj + 1 < m;
         let j = p + jj;
-        let mut i = j;
+        // Start the 4-row blocks up to 3 rows above the diagonal so that they end exactly at
+        // `nf` (no scalar tail): rows above the diagonal of a contribution-block column are
+        // never read.
+        let r = (nf - j) % 4;
+        let mut i = if r == 0 || j + r < 4 { j } else { j + r - 4 };
         while i + 4 <= nf {
             let mut c0 = [0.0f64; 4];
             let mut c1 = [0.0f64; 4];
