@@ -63,6 +63,12 @@ pub struct Factor {
     /// `L D` of the current front's eliminated columns, rows `p..nf` (column-major, `nf − p`
     /// rows): the unscaled pivot columns, used by the contribution-block update.
     ubuf: Vec<f64>,
+    /// Gross magnitude of each front variable's column: the largest of `|a_vv|` and of the
+    /// bounds `max_i |l_i| · |w_v|` of the updates its remaining entries received
+    /// (cancellation reference of the zero-pivot test); `cb_g` carries it on the
+    /// contribution-block stack.
+    gdiag: Vec<f64>,
+    cb_g: Vec<f64>,
     x: Vec<f64>,
     xl: Vec<f64>,
     // State.
@@ -97,6 +103,8 @@ impl Factor {
             d_diag: Vec::new(),
             d_sub: Vec::new(),
             ubuf: Vec::new(),
+            gdiag: Vec::new(),
+            cb_g: Vec::new(),
             x: vec![0.0; n],
             xl: Vec::new(),
             factorized: false,
@@ -185,6 +193,7 @@ impl Factor {
         self.cb_stack.clear();
         self.cb_idx.clear();
         self.cb_val.clear();
+        self.cb_g.clear();
         let mut stats = Stats::default();
         let mut inertia = Inertia::default();
 
@@ -233,6 +242,12 @@ impl Factor {
                     front[lc * nf + r] += values[e as usize];
                 }
             }
+            // Gross diagonals: the assembled original diagonal of the own columns.
+            self.gdiag.clear();
+            self.gdiag.resize(nf, 0.0);
+            for t in 0..k {
+                self.gdiag[t] = front[t * nf + t].abs();
+            }
             // Children's contribution blocks.
             let mut dslot = k;
             for (ci, &child) in analysis.ch_idx[c0..c1].iter().enumerate() {
@@ -246,6 +261,13 @@ impl Factor {
                 dslot += cb.delayed;
                 self.map
                     .extend(rel.iter().map(|&r| if r < k { r } else { r + d }));
+                for (&pt, &g) in self
+                    .map
+                    .iter()
+                    .zip(&self.cb_g[cb.idx_off..cb.idx_off + cb.size])
+                {
+                    self.gdiag[pt] = self.gdiag[pt].max(g);
+                }
                 let vals = &self.cb_val[cb.val_off..];
                 let mut off = 0;
                 if cb.delayed == 0 {
@@ -273,6 +295,7 @@ impl Factor {
             if nch > 0 {
                 let cb = self.cb_stack[first_cb];
                 self.cb_idx.truncate(cb.idx_off);
+                self.cb_g.truncate(cb.idx_off);
                 self.cb_val.truncate(cb.val_off);
                 self.cb_stack.truncate(first_cb);
             }
@@ -297,6 +320,7 @@ impl Factor {
                 d_diag: &mut self.d_diag,
                 d_sub: &mut self.d_sub,
                 ubuf: &mut self.ubuf,
+                gdiag: &mut self.gdiag,
                 zero: &zero,
                 stats: &mut stats,
             };
@@ -310,7 +334,7 @@ impl Factor {
             let e = q;
             fs.stats.delayed += p - e;
             // Contribution block update: lower triangle of A[p.., p..] -= L D Lᵀ.
-            schur_update(front, nf, p, e, &self.ubuf, &mut stats);
+            schur_update(front, nf, p, e, &self.ubuf, &mut self.gdiag, &mut stats);
 
             // Store L and the pivots.
             self.fr_nf.push(nf);
@@ -371,6 +395,7 @@ impl Factor {
                     val_off: self.cb_val.len(),
                 };
                 self.cb_idx.extend_from_slice(&self.fidx[e..]);
+                self.cb_g.extend_from_slice(&self.gdiag[e..nf]);
                 for j in e..nf {
                     self.cb_val
                         .extend_from_slice(&front[j * nf + j..(j + 1) * nf]);
@@ -481,9 +506,19 @@ impl Factor {
     }
 }
 
-/// Zero-pivot test: a column is negligible when its largest magnitude is at most
-/// `rel · max |K_vj|` over the variable's row of the input matrix (scale-invariant per
-/// variable). The row maximum is computed only for columns already below `rel · max |K|`.
+/// A column that cancelled to at most this fraction of its gross diagonal magnitude (see
+/// [`ZeroTest`]) may be a zero pivot.
+const CANCEL_REL: f64 = 1e-8;
+
+/// Zero-pivot test. A fully summed column is a zero eigenvalue when its largest magnitude
+/// `c` is (1) at most `rel · max_j |K_vj|` over its variable's row of the input matrix, and
+/// (2) at most `CANCEL_REL · g`, `g` the gross magnitude of the column (the largest of
+/// `|K_vv|` and of the bounds `max_i |l_i| · |w_v|` of the updates its remaining entries
+/// received). (1) makes the test independent of other variables' scales (IPOPT's barrier
+/// terms span decades); (2) tells cancellation (a dependent row: `c` ~ ε g) from a value
+/// that is small without cancelling (a coupling `b` to a barrier term `Σ` leaves `−b²/Σ`,
+/// exactly, with `c ≈ g`). The row maximum is computed only for columns already below
+/// `rel · max |K|`.
 struct ZeroTest<'a> {
     rel: f64,
     global: f64,
@@ -493,8 +528,8 @@ struct ZeroTest<'a> {
 }
 
 impl ZeroTest<'_> {
-    fn negligible(&self, colmax: f64, var: usize) -> bool {
-        if colmax > self.global {
+    fn negligible(&self, colmax: f64, gross: f64, var: usize) -> bool {
+        if colmax > self.global || colmax > CANCEL_REL * gross {
             return false;
         }
         let ents = &self.var_ent[self.var_ptr[var]..self.var_ptr[var + 1]];
@@ -516,6 +551,7 @@ struct FrontState<'a> {
     d_diag: &'a mut Vec<f64>,
     d_sub: &'a mut Vec<f64>,
     ubuf: &'a mut Vec<f64>,
+    gdiag: &'a mut [f64],
     zero: &'a ZeroTest<'a>,
     stats: &'a mut Stats,
 }
@@ -533,7 +569,10 @@ impl FrontState<'_> {
                 let diag = col[cand].abs();
                 // Largest off-diagonal magnitude of the column (rows q.., the diagonal skipped).
                 let amax = absmax(&col[q..cand]).max(absmax(&col[cand + 1..]));
-                if self.zero.negligible(amax.max(diag), self.fidx[cand]) {
+                if self
+                    .zero
+                    .negligible(amax.max(diag), self.gdiag[cand], self.fidx[cand])
+                {
                     chosen = Some(Pivot::Zero(cand));
                     break;
                 }
@@ -593,7 +632,10 @@ impl FrontState<'_> {
             let col = &self.a[j * nf..(j + 1) * nf];
             // A negligible column (the whole remaining row of the Schur complement) is a zero
             // eigenvalue.
-            if self.zero.negligible(absmax(&col[q..p]), self.fidx[j]) {
+            if self
+                .zero
+                .negligible(absmax(&col[q..p]), self.gdiag[j], self.fidx[j])
+            {
                 self.stats.forced_pivots += 1;
                 return self.apply(q, Pivot::Zero(j));
             }
@@ -629,6 +671,7 @@ impl FrontState<'_> {
             self.a.swap(c * nf + x, c * nf + y);
         }
         self.fidx.swap(x, y);
+        self.gdiag.swap(x, y);
     }
 
     /// Moves the pivot to position `q`, eliminates it; returns the next position.
@@ -652,6 +695,12 @@ impl FrontState<'_> {
                 let d = self.a[q * nf + q];
                 let (left, right) = self.a.split_at_mut((q + 1) * nf);
                 let pc = &mut left[q * nf..];
+                // Gross magnitude of the update of each remaining fully summed column.
+                let lmax = absmax(&pc[q + 1..nf]) / d.abs();
+                for c in q + 1..p {
+                    let g = pc[c].abs() * lmax;
+                    self.gdiag[c] = self.gdiag[c].max(g);
+                }
                 rank1_update(
                     &pc[q + 1..nf],
                     &mut right[..(p - q - 1) * nf],
@@ -681,11 +730,14 @@ impl FrontState<'_> {
                 let (i11, i12, i22) = (cc / det, -b / det, a / det);
                 let (left, right) = self.a.split_at_mut((q + 2) * nf);
                 let (p0, p1) = left[q * nf..].split_at_mut(nf);
+                let (m0, m1) = (absmax(&p0[q + 2..]), absmax(&p1[q + 2..]));
                 for (t, colc) in right.chunks_exact_mut(nf).take(p - q - 2).enumerate() {
                     let row = q + 2 + t;
                     let (w0, w1) = (p0[row], p1[row]);
                     let v0 = i11 * w0 + i12 * w1;
                     let v1 = i12 * w0 + i22 * w1;
+                    let g = m0 * v0.abs() + m1 * v1.abs();
+                    self.gdiag[row] = self.gdiag[row].max(g);
                     for ((x, &l0), &l1) in
                         colc[q + 2..].iter_mut().zip(&p0[q + 2..]).zip(&p1[q + 2..])
                     {
@@ -766,12 +818,28 @@ fn rank1_update(l: &[f64], cols: &mut [f64], nf: usize, r0: usize, dinv: f64) {
 }
 
 #[inline(never)]
-fn schur_update(a: &mut [f64], nf: usize, p: usize, e: usize, u: &[f64], stats: &mut Stats) {
+fn schur_update(
+    a: &mut [f64],
+    nf: usize,
+    p: usize,
+    e: usize,
+    u: &[f64],
+    gdiag: &mut [f64],
+    stats: &mut Stats,
+) {
     if e == 0 || nf == p {
         return;
     }
     let m = nf - p;
     let (l, cb) = a.split_at_mut(p * nf);
+    // Gross magnitude of the updates of each contribution-block column.
+    for q in 0..e {
+        let lmax = absmax(&l[q * nf + p..(q + 1) * nf]);
+        for (g, &w) in gdiag[p..nf].iter_mut().zip(&u[q * m..(q + 1) * m]) {
+            let t = w.abs() * lmax;
+            *g = if t > *g { t } else { *g };
+        }
+    }
     let mut jj = 0;
     while jj < m {
         let two = jj + 1 < m;

@@ -92,6 +92,40 @@ impl UpperCsr {
     }
 }
 
+/// Parses a KKT dump: first line `n nnz`, then `nnz` lines `i j value` (0-based, upper
+/// triangle). Returns a description of the first malformed line as the error.
+pub fn parse_triplets(text: &str) -> Result<UpperCsr, String> {
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let head = lines.next().ok_or("empty file")?;
+    let mut it = head.split_whitespace();
+    let mut num = |what: &str| -> Result<usize, String> {
+        it.next()
+            .ok_or(format!("header lacks {what}"))?
+            .parse::<usize>()
+            .map_err(|e| format!("header {what}: {e}"))
+    };
+    let n = num("n")?;
+    let nnz = num("nnz")?;
+    let mut trip = Vec::with_capacity(nnz);
+    for (k, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        if f.len() != 3 {
+            return Err(format!("entry {k}: expected `i j value`, got {line:?}"));
+        }
+        let i: usize = f[0].parse().map_err(|e| format!("entry {k}: {e}"))?;
+        let j: usize = f[1].parse().map_err(|e| format!("entry {k}: {e}"))?;
+        let v: f64 = f[2].parse().map_err(|e| format!("entry {k}: {e}"))?;
+        if i >= n || j >= n {
+            return Err(format!("entry {k}: index out of range"));
+        }
+        trip.push((i, j, v));
+    }
+    if trip.len() != nnz {
+        return Err(format!("{} entries, header says {nnz}", trip.len()));
+    }
+    Ok(UpperCsr::from_triplets(n, &trip))
+}
+
 /// SplitMix64 pseudo-random generator.
 #[derive(Clone, Debug)]
 pub struct Rng(u64);

@@ -2,7 +2,9 @@
 //! Validation of the multifrontal LDLᵀ against dense references (nalgebra's symmetric
 //! eigenvalues for the inertia, the residual of the solve).
 
-use lvsim_sparse::generate::{UpperCsr, collocation_kkt, random_kkt, random_symmetric};
+use lvsim_sparse::generate::{
+    UpperCsr, collocation_kkt, parse_triplets, random_kkt, random_symmetric,
+};
 use lvsim_sparse::{Analysis, Factor, Inertia, LdlError};
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -17,12 +19,45 @@ const EIG_ZERO_REL: f64 = 1e-10;
 /// Default threshold (MA57's `u`).
 const U: f64 = 0.01;
 
+/// Sweeps of symmetric Ruiz equilibration applied before the dense eigenvalues.
+const RUIZ_SWEEPS: usize = 20;
+
+/// Inertia from nalgebra's symmetric eigenvalues of the Ruiz-equilibrated `D K D` (a
+/// congruence, so the inertia is that of `K` by Sylvester's law; the equilibration makes
+/// the zero threshold meaningful for IPOPT's matrices, whose barrier terms span decades).
 fn dense_inertia(a: &UpperCsr) -> Inertia {
+    dense_inertia_gap(a).0
+}
+
+/// Inertia as [`dense_inertia`] and the smallest |eigenvalue| of the equilibrated matrix
+/// relative to its norm.
+fn dense_inertia_gap(a: &UpperCsr) -> (Inertia, f64) {
     let n = a.n;
-    let m = DMatrix::from_row_slice(n, n, &a.to_dense());
-    let tol = EIG_ZERO_REL * a.norm_inf().max(f64::MIN_POSITIVE);
+    let mut d = a.to_dense();
+    for _ in 0..RUIZ_SWEEPS {
+        let r: Vec<f64> = (0..n)
+            .map(|i| {
+                let m = d[i * n..(i + 1) * n]
+                    .iter()
+                    .fold(0.0f64, |m, v| m.max(v.abs()));
+                if m > 0.0 { 1.0 / m.sqrt() } else { 1.0 }
+            })
+            .collect();
+        for i in 0..n {
+            for j in 0..n {
+                d[i * n + j] *= r[i] * r[j];
+            }
+        }
+    }
+    let norm = (0..n)
+        .map(|i| d[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let m = DMatrix::from_row_slice(n, n, &d);
+    let tol = EIG_ZERO_REL * norm.max(f64::MIN_POSITIVE);
     let mut out = Inertia::default();
+    let mut gap = f64::INFINITY;
     for &l in m.symmetric_eigenvalues().iter() {
+        gap = gap.min(l.abs() / norm.max(f64::MIN_POSITIVE));
         if l > tol {
             out.positive += 1;
         } else if l < -tol {
@@ -31,8 +66,13 @@ fn dense_inertia(a: &UpperCsr) -> Inertia {
             out.zero += 1;
         }
     }
-    out
+    (out, gap)
 }
+
+/// Smallest relative |eigenvalue| (after equilibration) for which a test asserts an exact
+/// inertia of a matrix built with huge barrier terms; below it the inertia is not
+/// determined in floating point.
+const GAP_MIN: f64 = 1e-8;
 
 /// Smallest |eigenvalue| relative to ‖K‖∞.
 fn min_rel_eig(a: &UpperCsr) -> f64 {
@@ -249,35 +289,33 @@ fn val_singular_zero_row_and_rank_one_block() {
 }
 
 /// Zero pivots are judged per variable (against its own row of K), as IPOPT's matrices need:
-/// a barrier term `Σ = 1e12` on some variables makes `max |K|` huge, and rows of other
-/// variables scaled by `1e-3` (congruence `S K S`) then lie below `1e-14 · max |K|` although
-/// the matrix is far from singular. Reference: the eigenvalues of the congruent, well-scaled
-/// `D K' D` (`D = 1e-6` on the `Σ` variables), whose inertia is that of `K'` (Sylvester).
+/// a barrier term `Σ = 1e16` on some variables (active bounds) puts `1e-14 · max |K|` at 100,
+/// above every entry of the other variables' rows, although the matrix is far from singular.
+/// Reference: the eigenvalues of the congruent, well-scaled `D K D` (`D = 1e-8` on the `Σ`
+/// variables), whose inertia is that of `K` (Sylvester).
 #[test]
-fn val_badly_scaled_rows_are_not_zero_pivots() {
+fn val_large_barrier_terms_do_not_make_zero_pivots() {
     let mut checked = 0;
     for seed in 0..10u64 {
         let nh = 30;
-        let a = random_kkt(nh, 12, 0.1, false, seed);
+        let mut input = random_kkt(nh, 12, 0.1, false, seed);
         let big = |i: usize| i < nh && i % 5 == 1;
-        let small = |i: usize| i % 7 == 3 && !big(i);
-        let mut scaled_ref = a.clone(); // D K' D
-        let mut input = a.clone(); // S K' S
-        for i in 0..a.n {
-            for p in a.row_ptr[i]..a.row_ptr[i + 1] {
-                let j = a.cols[p];
-                let v = a.vals[p] + if i == j && big(i) { 1e12 } else { 0.0 }; // K' = K + Σ
-                let d = |k: usize| if big(k) { 1e-6 } else { 1.0 };
-                let sc = |k: usize| if small(k) { 1e-3 } else { 1.0 };
-                scaled_ref.vals[p] = d(i) * d(j) * v;
-                input.vals[p] = sc(i) * sc(j) * v;
+        let d = |k: usize| if big(k) { 1e-8 } else { 1.0 };
+        let mut scaled_ref = input.clone();
+        for i in 0..input.n {
+            for p in input.row_ptr[i]..input.row_ptr[i + 1] {
+                let j = input.cols[p];
+                // random_kkt stores every diagonal of H, so Σ lands on stored entries.
+                if i == j && big(i) {
+                    input.vals[p] += 1e16;
+                }
+                scaled_ref.vals[p] = d(i) * d(j) * input.vals[p];
             }
         }
-        // random_kkt stores every diagonal of H, so the Σ landed on stored entries. A seed
-        // whose constraint rows lose rank without the Σ variables (an eigenvalue ~1e-12
-        // relative: inertia not determined in floating point) is skipped.
-        let reference = dense_inertia(&scaled_ref);
-        if reference.zero > 0 {
+        // A seed whose constraint rows lose rank without the Σ variables (an eigenvalue
+        // ~1e-16 relative: inertia not determined in floating point) is skipped.
+        let (reference, gap) = dense_inertia_gap(&scaled_ref);
+        if gap < GAP_MIN {
             continue;
         }
         checked += 1;
@@ -314,6 +352,20 @@ fn val_refactorize_reuses_workspace_and_matches() {
     f.solve(&an, &mut x3).unwrap();
     assert_eq!(i1, i3);
     assert_eq!(x1, x3);
+}
+
+/// Real IPOPT KKT matrices (shuttle, Hermite–Simpson N = 20, first and 50th factorization,
+/// dumped through the Pardiso slot): inertia against the dense eigenvalues, backward error.
+#[test]
+fn val_ipopt_kkt_dumps() {
+    for name in ["kkt-n568-1.txt", "kkt-n568-50.txt"] {
+        let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let a = parse_triplets(&text).unwrap();
+        assert_eq!(a.n, 568);
+        let st = check(&a, name);
+        assert!(st.fronts > 1, "{name}: {st:?}");
+    }
 }
 
 #[test]
