@@ -28,7 +28,8 @@ struct Cb {
 #[derive(Clone, Copy, Debug)]
 enum Pivot {
     Zero(usize),
-    One(usize),
+    /// Column and its largest off-diagonal magnitude (rows from the pivot position on).
+    One(usize, f64),
     Two(usize, usize),
 }
 
@@ -577,7 +578,7 @@ impl FrontState<'_> {
                     break;
                 }
                 if diag >= u * amax {
-                    chosen = Some(Pivot::One(cand));
+                    chosen = Some(Pivot::One(cand, amax));
                     break;
                 }
                 // Largest off-diagonal entry among the fully summed rows: the 2×2 partner.
@@ -652,7 +653,9 @@ impl FrontState<'_> {
         }
         self.stats.forced_pivots += 1;
         if dmax >= 0.5 * omax {
-            self.apply(q, Pivot::One(dk))
+            let col = &self.a[dk * nf..(dk + 1) * nf];
+            let amax = absmax(&col[q..dk]).max(absmax(&col[dk + 1..]));
+            self.apply(q, Pivot::One(dk, amax))
         } else {
             self.apply(q, Pivot::Two(oc.0, oc.1))
         }
@@ -690,13 +693,13 @@ impl FrontState<'_> {
                 self.d_sub.push(0.0);
                 q + 1
             }
-            Pivot::One(c) => {
+            Pivot::One(c, amax) => {
                 self.swap(q, c);
                 let d = self.a[q * nf + q];
                 let (left, right) = self.a.split_at_mut((q + 1) * nf);
                 let pc = &mut left[q * nf..];
                 // Gross magnitude of the update of each remaining fully summed column.
-                let lmax = absmax(&pc[q + 1..nf]) / d.abs();
+                let lmax = amax / d.abs();
                 for c in q + 1..p {
                     let g = pc[c].abs() * lmax;
                     self.gdiag[c] = self.gdiag[c].max(g);
