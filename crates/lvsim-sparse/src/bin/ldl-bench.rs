@@ -1,6 +1,8 @@
 //! Factorize/solve timing of the multifrontal LDLᵀ on the collocation-like KKT generator.
 //!
-//! `ldl-bench [R] [N...]`: `R` factorizations and `R` solves (default 50) for each `N`
+//! `ldl-bench [R] [N...]` or `ldl-bench R --dump FILE...` (KKT dumps `n nnz` + `i j v`
+//! lines, upper triangle; the reference inertia is not known there, the backward error is
+//! printed):  `R` factorizations and `R` solves (default 50) for each `N`
 //! (default 100 200 400). `LDL_BENCH_SOLVES=S` sets the number of solves apart (e.g. 0 to
 //! count the factorizations alone under cachegrind).
 //! Instruction counts per factorization: run under `valgrind --tool=cachegrind
@@ -8,12 +10,19 @@
 
 use std::time::Instant;
 
-use lvsim_sparse::generate::collocation_kkt;
+use lvsim_sparse::generate::{UpperCsr, collocation_kkt, parse_triplets};
 use lvsim_sparse::{Analysis, Factor};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let reps: usize = args.first().map(|s| s.parse()).transpose()?.unwrap_or(50);
+    if args.get(1).map(String::as_str) == Some("--dump") {
+        for path in &args[2..] {
+            let a = parse_triplets(&std::fs::read_to_string(path)?)?;
+            run(path, &a, reps)?;
+        }
+        return Ok(());
+    }
     let ns: Vec<usize> = if args.len() > 1 {
         args[1..]
             .iter()
@@ -24,6 +33,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     for &np in &ns {
         let a = collocation_kkt(np, 7);
+        run(&format!("N={np}"), &a, reps)?;
+    }
+    Ok(())
+}
+
+fn run(label: &str, a: &UpperCsr, reps: usize) -> Result<(), Box<dyn std::error::Error>> {
+    {
         let t0 = Instant::now();
         let an = Analysis::new(a.n, &a.row_ptr, &a.cols)?;
         let t_an = t0.elapsed();
@@ -55,7 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .fold(0.0, f64::max);
         let st = f.stats();
         println!(
-            "N={np} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) resid_inf={:.2e}",
+            "{label} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) backward_err={:.2e}",
             a.n,
             a.cols.len(),
             st.fronts,
