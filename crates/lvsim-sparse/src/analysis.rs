@@ -41,6 +41,8 @@ pub struct Analysis {
     /// the zero-pivot tolerance of a variable whose column became negligible.
     pub(crate) var_ptr: Vec<usize>,
     pub(crate) var_ent: Vec<u32>,
+    /// Permuted (row, column) of each input entry, in input order (for the scaling).
+    pub(crate) ent_rc: Vec<(u32, u32)>,
 }
 
 impl Analysis {
@@ -148,6 +150,7 @@ impl Analysis {
         let mut am_ptr = vec![0usize; nsuper + 1];
         let mut ent: Vec<(usize, usize, usize)> = Vec::with_capacity(cols.len());
         let mut var_ptr = vec![0usize; n + 1];
+        let mut ent_rc: Vec<(u32, u32)> = Vec::with_capacity(cols.len());
         for i in 0..n {
             for (e, &j) in cols
                 .iter()
@@ -159,6 +162,7 @@ impl Analysis {
                 let (r, c) = if a >= b { (a, b) } else { (b, a) };
                 am_ptr[sn_of[c] + 1] += 1;
                 ent.push((e, r, c));
+                ent_rc.push((r as u32, c as u32));
                 var_ptr[r + 1] += 1;
                 if r != c {
                     var_ptr[c + 1] += 1;
@@ -220,6 +224,7 @@ impl Analysis {
             am_pos,
             var_ptr,
             var_ent,
+            ent_rc,
         })
     }
 

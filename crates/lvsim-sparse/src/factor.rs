@@ -70,6 +70,13 @@ pub struct Factor {
     /// contribution-block stack.
     gdiag: Vec<f64>,
     cb_g: Vec<f64>,
+    /// Symmetric scaling `s` (per permuted variable): the factor is of `S K S`.
+    scale: Vec<f64>,
+    rowmax: Vec<f64>,
+    /// Scaled values, in input order.
+    sval: Vec<f64>,
+    /// `None`: automatic (see [`Factor::factorize`]).
+    scaling_sweeps: Option<usize>,
     x: Vec<f64>,
     xl: Vec<f64>,
     // State.
@@ -106,6 +113,10 @@ impl Factor {
             ubuf: Vec::new(),
             gdiag: Vec::new(),
             cb_g: Vec::new(),
+            scale: Vec::new(),
+            rowmax: Vec::new(),
+            sval: Vec::new(),
+            scaling_sweeps: None,
             x: vec![0.0; n],
             xl: Vec::new(),
             factorized: false,
@@ -118,6 +129,13 @@ impl Factor {
     /// Sets the relative zero-pivot tolerance (see the crate documentation); `rel >= 0`.
     pub fn set_zero_tol_rel(&mut self, rel: f64) {
         self.zero_tol_rel = rel.max(0.0);
+    }
+
+    /// Sets the number of symmetric equilibration sweeps (Ruiz: `s_i ← s_i / √max_j |ã_ij|`)
+    /// applied before every factorization (`Some(0)`: never scale), or `None` for the
+    /// automatic choice described at [`Factor::factorize`] (the default).
+    pub fn set_scaling_sweeps(&mut self, sweeps: Option<usize>) {
+        self.scaling_sweeps = sweeps;
     }
 
     /// Statistics of the last factorization.
@@ -134,12 +152,51 @@ impl Factor {
     /// `cols` given to [`Analysis::new`] (duplicates summed), with the pivot threshold
     /// `pivot_tol = u ∈ (0, 0.5]`. Returns the inertia; a singular matrix is not an error
     /// (`zero > 0`).
+    ///
+    /// Scaling (see [`Factor::set_scaling_sweeps`]): by default the matrix is factorized
+    /// unscaled, and if the delayed pivots cascade (more than `n / 4` delays) the attempt is
+    /// abandoned and the matrix refactorized after [`DEFAULT_SCALING_SWEEPS`] sweeps of
+    /// symmetric equilibration ([`Stats::rescaled`] tells).
     pub fn factorize(
         &mut self,
         analysis: &Analysis,
         values: &[f64],
         pivot_tol: f64,
     ) -> Result<Inertia, LdlError> {
+        match self.scaling_sweeps {
+            Some(k) => self
+                .factorize_inner(analysis, values, pivot_tol, k, None)
+                .map(|r| r.unwrap_or_default()),
+            None => {
+                let limit = (analysis.n / 4).max(1);
+                match self.factorize_inner(analysis, values, pivot_tol, 0, Some(limit))? {
+                    Some(inertia) => Ok(inertia),
+                    None => {
+                        let r = self.factorize_inner(
+                            analysis,
+                            values,
+                            pivot_tol,
+                            DEFAULT_SCALING_SWEEPS,
+                            None,
+                        )?;
+                        self.stats.rescaled = true;
+                        Ok(r.unwrap_or_default())
+                    }
+                }
+            }
+        }
+    }
+
+    /// One factorization attempt with `sweeps` equilibration sweeps; `Ok(None)` when more
+    /// than `abort_delays` columns were delayed (the attempt is abandoned).
+    fn factorize_inner(
+        &mut self,
+        analysis: &Analysis,
+        values: &[f64],
+        pivot_tol: f64,
+        sweeps: usize,
+        abort_delays: Option<usize>,
+    ) -> Result<Option<Inertia>, LdlError> {
         self.factorized = false;
         if values.len() != analysis.nnz {
             return Err(LdlError::ValuesLength {
@@ -172,6 +229,44 @@ impl Factor {
             let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(LdlError::NonFinite { index });
         }
+        // Symmetric equilibration.
+        let n = analysis.n;
+        self.scale.clear();
+        self.scale.resize(n, 1.0);
+        self.sval.clear();
+        self.sval.extend_from_slice(values);
+        for _ in 0..sweeps {
+            self.rowmax.clear();
+            self.rowmax.resize(n, 0.0);
+            for (&v, &(r, c)) in self.sval.iter().zip(&analysis.ent_rc) {
+                let a = v.abs();
+                let (r, c) = (r as usize, c as usize);
+                self.rowmax[r] = if a > self.rowmax[r] {
+                    a
+                } else {
+                    self.rowmax[r]
+                };
+                self.rowmax[c] = if a > self.rowmax[c] {
+                    a
+                } else {
+                    self.rowmax[c]
+                };
+            }
+            for (sc, &m) in self.scale.iter_mut().zip(&self.rowmax) {
+                if m > 0.0 {
+                    *sc /= m.sqrt();
+                }
+            }
+            for ((sv, &v), &(r, c)) in self.sval.iter_mut().zip(values).zip(&analysis.ent_rc) {
+                *sv = v * self.scale[r as usize] * self.scale[c as usize];
+            }
+        }
+        let amax = if sweeps > 0 {
+            self.sval.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        } else {
+            amax
+        };
+        let values = &self.sval[..];
         let zero = ZeroTest {
             rel: self.zero_tol_rel,
             global: self.zero_tol_rel * amax,
@@ -403,12 +498,15 @@ impl Factor {
                 }
                 self.cb_stack.push(cb);
             }
+            if abort_delays.is_some_and(|lim| stats.delayed > lim) {
+                return Ok(None);
+            }
         }
         stats.zero_pivots = inertia.zero;
         self.stats = stats;
         self.inertia = inertia;
         self.factorized = true;
-        Ok(inertia)
+        Ok(Some(inertia))
     }
 
     /// Solves `K x = b` in place (`b` is overwritten by `x`). Requires a successful,
@@ -430,8 +528,8 @@ impl Factor {
             });
         }
         self.x.resize(n, 0.0);
-        for (x, &pk) in self.x.iter_mut().zip(&analysis.perm) {
-            *x = b[pk];
+        for ((x, &pk), &sc) in self.x.iter_mut().zip(&analysis.perm).zip(&self.scale) {
+            *x = b[pk] * sc;
         }
         let nfr = self.fr_nf.len();
         // Forward substitution and diagonal.
@@ -500,12 +598,15 @@ impl Factor {
                 self.x[g] = v;
             }
         }
-        for (x, &pk) in self.x.iter().zip(&analysis.perm) {
-            b[pk] = *x;
+        for ((x, &pk), &sc) in self.x.iter().zip(&analysis.perm).zip(&self.scale) {
+            b[pk] = *x * sc;
         }
         Ok(())
     }
 }
+
+/// Default number of equilibration sweeps (see [`Factor::set_scaling_sweeps`]).
+pub const DEFAULT_SCALING_SWEEPS: usize = 3;
 
 /// A column that cancelled to at most this fraction of its gross diagonal magnitude (see
 /// [`ZeroTest`]) may be a zero pivot.
@@ -700,9 +801,8 @@ impl FrontState<'_> {
                 let pc = &mut left[q * nf..];
                 // Gross magnitude of the update of each remaining fully summed column.
                 let lmax = amax / d.abs();
-                for c in q + 1..p {
-                    let g = pc[c].abs() * lmax;
-                    self.gdiag[c] = self.gdiag[c].max(g);
+                for (g, &a) in self.gdiag[q + 1..p].iter_mut().zip(&pc[q + 1..p]) {
+                    *g = g.max(a.abs() * lmax);
                 }
                 rank1_update(
                     &pc[q + 1..nf],

@@ -47,6 +47,9 @@
 //!   a tolerance relative to `max |K|` would call well-scaled small rows zero). The default
 //!   `zero_tol_rel` is [`DEFAULT_ZERO_TOL_REL`] (1e-14, about 45 ε: the rounding noise left
 //!   where an exactly dependent row cancels), settable by [`Factor::set_zero_tol_rel`].
+//! * **Scaling**: when delays cascade (more than `n/4`, as on IPOPT iterates with huge barrier
+//!   terms, where fronts grew to half the matrix), the factorization is restarted on the
+//!   symmetric Ruiz equilibration `S K S` (3 sweeps); the solve undoes `S`.
 //! * **Inertia** by Sylvester's law from the block-diagonal `D`: a 1×1 pivot counts by its
 //!   sign, a 2×2 pivot with negative determinant counts one of each, one with positive
 //!   determinant twice the sign of its diagonal.
@@ -72,7 +75,7 @@ mod factor;
 pub mod generate;
 
 pub use analysis::Analysis;
-pub use factor::Factor;
+pub use factor::{DEFAULT_SCALING_SWEEPS, Factor};
 
 /// Default relative zero-pivot tolerance: a fully summed column whose entries are all at most
 /// `DEFAULT_ZERO_TOL_REL · max_j |K_vj|` (its variable's row of the input) is a zero
@@ -111,6 +114,8 @@ pub struct Stats {
     pub fronts: usize,
     /// Largest front order met in the factorization (delays included).
     pub max_front: usize,
+    /// The automatic scaling refactorized the matrix equilibrated (delays cascaded).
+    pub rescaled: bool,
 }
 
 /// Errors of the analysis, factorization and solve.

@@ -4,7 +4,7 @@
 //! lines, upper triangle; the reference inertia is not known there, the backward error is
 //! printed):  `R` factorizations and `R` solves (default 50) for each `N`
 //! (default 100 200 400). `LDL_BENCH_SOLVES=S` sets the number of solves apart (e.g. 0 to
-//! count the factorizations alone under cachegrind).
+//! count the factorizations alone under cachegrind); `LDL_SWEEPS=k` fixes the equilibration sweeps (default automatic), `LDL_U` the threshold.
 //! Instruction counts per factorization: run under `valgrind --tool=cachegrind
 //! --cache-sim=no` with `R` and `2R` and divide the difference by `R`.
 
@@ -44,10 +44,18 @@ fn run(label: &str, a: &UpperCsr, reps: usize) -> Result<(), Box<dyn std::error:
         let an = Analysis::new(a.n, &a.row_ptr, &a.cols)?;
         let t_an = t0.elapsed();
         let mut f = Factor::new(&an);
-        let mut inertia = f.factorize(&an, &a.vals, 0.01)?;
+        if let Ok(v) = std::env::var("LDL_SWEEPS") {
+            f.set_scaling_sweeps(Some(v.parse()?));
+        }
+        let u: f64 = std::env::var("LDL_U")
+            .ok()
+            .map(|v| v.parse())
+            .transpose()?
+            .unwrap_or(0.01);
+        let mut inertia = f.factorize(&an, &a.vals, u)?;
         let t1 = Instant::now();
         for _ in 0..reps {
-            inertia = f.factorize(&an, &a.vals, 0.01)?;
+            inertia = f.factorize(&an, &a.vals, u)?;
         }
         let t_f = t1.elapsed() / reps.max(1) as u32;
         let b: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.37).sin()).collect();
@@ -71,7 +79,7 @@ fn run(label: &str, a: &UpperCsr, reps: usize) -> Result<(), Box<dyn std::error:
             .fold(0.0, f64::max);
         let st = f.stats();
         println!(
-            "{label} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) backward_err={:.2e}",
+            "{label} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} rescaled={} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) backward_err={:.2e}",
             a.n,
             a.cols.len(),
             st.fronts,
@@ -79,6 +87,7 @@ fn run(label: &str, a: &UpperCsr, reps: usize) -> Result<(), Box<dyn std::error:
             t_an,
             t_f,
             t_s,
+            st.rescaled,
             st.flops,
             st.factor_nnz,
             st.delayed,
