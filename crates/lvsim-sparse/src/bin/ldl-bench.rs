@@ -77,9 +77,28 @@ fn run(label: &str, a: &UpperCsr, reps: usize) -> Result<(), Box<dyn std::error:
             .zip(&b)
             .map(|(r, b)| (r - b).abs())
             .fold(0.0, f64::max);
+        let xn = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let bn = b.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        // Normwise backward error ‖r‖∞ / (‖K‖∞ ‖x‖∞ + ‖b‖∞).
+        let res = res / (a.norm_inf() * xn + bn);
+        // Componentwise (Oettli–Prager) backward error: max_i |r_i| / (|K| |x| + |b|)_i.
+        let abs_a = UpperCsr {
+            vals: a.vals.iter().map(|v| v.abs()).collect(),
+            ..a.clone()
+        };
+        let ax = abs_a.matvec(&x.iter().map(|v| v.abs()).collect::<Vec<_>>());
+        let cw = r
+            .iter()
+            .zip(&b)
+            .zip(&ax)
+            .map(|((r, b), d)| {
+                let den = d + b.abs();
+                if den > 0.0 { (r - b).abs() / den } else { 0.0 }
+            })
+            .fold(0.0, f64::max);
         let st = f.stats();
         println!(
-            "{label} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} rescaled={} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) backward_err={:.2e}",
+            "{label} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} rescaled={} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) backward_err={:.2e} componentwise={:.2e}",
             a.n,
             a.cols.len(),
             st.fronts,
@@ -96,7 +115,8 @@ fn run(label: &str, a: &UpperCsr, reps: usize) -> Result<(), Box<dyn std::error:
             inertia.positive,
             inertia.negative,
             inertia.zero,
-            res
+            res,
+            cw
         );
     }
     Ok(())
