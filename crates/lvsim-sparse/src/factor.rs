@@ -234,7 +234,9 @@ impl Factor {
         self.scale.clear();
         self.scale.resize(n, 1.0);
         self.sval.clear();
-        self.sval.extend_from_slice(values);
+        if sweeps > 0 {
+            self.sval.extend_from_slice(values);
+        }
         for _ in 0..sweeps {
             self.rowmax.clear();
             self.rowmax.resize(n, 0.0);
@@ -266,7 +268,7 @@ impl Factor {
         } else {
             amax
         };
-        let values = &self.sval[..];
+        let values = if sweeps > 0 { &self.sval[..] } else { values };
         let zero = ZeroTest {
             rel: self.zero_tol_rel,
             global: self.zero_tol_rel * amax,
