@@ -16,6 +16,9 @@ const RESID_TOL: f64 = 1e-12;
 /// exact singularities leave rounding noise of order ε‖K‖, generic eigenvalues of the test
 /// matrices are far above this.
 const EIG_ZERO_REL: f64 = 1e-10;
+/// Largest front expected on the equilibrated shuttle iterate (32 measured; the static
+/// fronts are at most 30 wide, the cascade without scaling reached 258).
+const MAX_FRONT_SCALED: usize = 64;
 /// Default threshold (MA57's `u`).
 const U: f64 = 0.01;
 
@@ -365,6 +368,12 @@ fn val_ipopt_kkt_dumps() {
         assert_eq!(a.n, 568);
         let st = check(&a, name);
         assert!(st.fronts > 1, "{name}: {st:?}");
+        if name == "kkt-n568-50.txt" {
+            // Unscaled, its delays cascade (4,337 delays, a 258-wide root front): the
+            // automatic equilibration must have refactorized it, with small fronts.
+            assert!(st.rescaled, "{name}: {st:?}");
+            assert!(st.max_front <= MAX_FRONT_SCALED, "{name}: {st:?}");
+        }
     }
 }
 
