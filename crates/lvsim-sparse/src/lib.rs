@@ -26,8 +26,7 @@
 //!   original entries (precomputed index maps) and from the children's contribution blocks
 //!   (kept on a stack). Its fully summed variables are the supernode's own columns plus the
 //!   columns its children could not eliminate (*delayed*). Pivots are chosen by the
-//!   threshold test of MA57 (Duff 2004) with threshold `u` (IPOPT's default 1e-8 for MA57, we
-//!   suggest `u = 0.01`):
+//!   threshold test of MA57 (Duff 2004) with threshold `u` (MA57's default is 0.01):
 //!   a 1×1 pivot `k` is accepted if `|a_kk| ≥ u · max_{i≠k} |a_ik|` over the whole front
 //!   column; otherwise a 2×2 pivot with the largest off-diagonal entry `r` of column `k` in
 //!   the fully summed rows is accepted if `|D⁻¹| [γ_k, γ_r]ᵀ ≤ [1/u, 1/u]ᵀ` (γ = the column
