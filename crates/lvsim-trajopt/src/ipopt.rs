@@ -129,9 +129,9 @@ pub struct IpoptOptions {
     /// option is still reported on stdout by IPOPT, which prints that message before the
     /// print level takes effect.)
     pub print_level: i32,
-    /// `linear_solver`: `"lvsim"` (lvsim's own sparse LDLᵀ, [`crate::linsolve`], plugged into
-    /// IPOPT's run-time Pardiso slot) or one IPOPT is built with (`"mumps"` in Debian's
-    /// package). `"pardiso"` is refused: that slot carries lvsim's solver.
+    /// `linear_solver`: `"lvsim"` (the default: lvsim's own sparse LDLᵀ, [`crate::linsolve`],
+    /// plugged into IPOPT's run-time Pardiso slot) or one IPOPT is built with (`"mumps"` in
+    /// Debian's package). `"pardiso"` is refused: that slot carries lvsim's solver.
     pub linear_solver: String,
     /// Threshold `u` of the pivot test of the `"lvsim"` solver, in (0, 0.5]; default
     /// [`crate::linsolve::DEFAULT_PIVOT_TOL`].
@@ -167,7 +167,7 @@ impl Default for IpoptOptions {
             max_iter: 3000,
             max_cpu_time_s: None,
             print_level: 0,
-            linear_solver: "mumps".to_owned(),
+            linear_solver: "lvsim".to_owned(),
             lvsim_pivot_tol: crate::linsolve::DEFAULT_PIVOT_TOL,
             mu_strategy: "adaptive".to_owned(),
             mumps_pivot_order: Some(6),
@@ -806,8 +806,9 @@ fn apply_options<P: Nlp>(
         "pardiso" => {
             return Err(IpoptError::InvalidOption {
                 name: "linear_solver".to_owned(),
-                value: "\"pardiso\" (IPOPT's Pardiso slot carries lvsim's own solver: use \"lvsim\")"
-                    .to_owned(),
+                value:
+                    "\"pardiso\" (IPOPT's Pardiso slot carries lvsim's own solver: use \"lvsim\")"
+                        .to_owned(),
             });
         }
         other => other,

@@ -149,9 +149,7 @@ impl State {
             return Err(code::INPUT);
         };
         let u = PIVOT_TOL.with(Cell::get);
-        let inertia = factor
-            .factorize(analysis, a, u)
-            .map_err(|_| code::INPUT)?;
+        let inertia = factor.factorize(analysis, a, u).map_err(|_| code::INPUT)?;
         let st = factor.stats();
         count(|s| {
             s.factorizations += 1;
@@ -235,8 +233,7 @@ mod ffi {
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.subsec_nanos());
         let dir = base.join(format!("lvsim-linsolve-{}-{stamp}", std::process::id()));
-        std::fs::create_dir(&dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         let path = dir.join("libpardiso.so");
         let written = std::fs::write(&path, SHIM)
             .map_err(|e| format!("cannot write {}: {e}", path.display()));
@@ -270,7 +267,8 @@ mod ffi {
         }
         // SAFETY: IPOPT passes arrays of SLOTS pointers and SLOTS integers.
         unsafe {
-            std::slice::from_raw_parts_mut(pt.cast::<*mut c_void>(), SLOTS).fill(std::ptr::null_mut());
+            std::slice::from_raw_parts_mut(pt.cast::<*mut c_void>(), SLOTS)
+                .fill(std::ptr::null_mut());
             std::slice::from_raw_parts_mut(iparm, SLOTS).fill(0);
         }
     }

@@ -24,7 +24,11 @@ const SAME_NLP_LAT_TOL_DEG: f64 = 1e-7;
 /// Delta III final mass, same NLP, both solvers: IPOPT's tolerance on a 7,530-kg objective.
 const SAME_NLP_MASS_TOL_KG: f64 = 1e-5;
 
-fn solve_with(case: &OcpCase, solver: &str, intervals: usize) -> lvsim_trajopt::solve::OptimizationResult {
+fn solve_with(
+    case: &OcpCase,
+    solver: &str,
+    intervals: usize,
+) -> lvsim_trajopt::solve::OptimizationResult {
     let mut o = case.options.clone();
     o.intervals = vec![intervals];
     o.refine_tolerance = None;

@@ -116,7 +116,9 @@ fn main() {
             // plugged in by lvsim, not named to IPOPT directly); the rest go to IPOPT.
             for (k, v) in &extra {
                 match (k.as_str(), v) {
-                    ("linear_solver", OptionValue::Str(s)) => opts.ipopt.linear_solver.clone_from(s),
+                    ("linear_solver", OptionValue::Str(s)) => {
+                        opts.ipopt.linear_solver.clone_from(s)
+                    }
                     ("lvsim_pivot_tol", OptionValue::Num(u)) => opts.ipopt.lvsim_pivot_tol = *u,
                     _ => opts.ipopt.extra.push((k.clone(), v.clone())),
                 }
