@@ -27,8 +27,9 @@
 //! thin grey vertical lines (names in the top panel) on groups whose x axis is time.
 //!
 //! Conventions and limits:
-//! - A panel whose signal is missing or NaN in every body is left out (body rates in 3-DOF, for
-//!   example); a file whose panels are all left out is not written.
+//! - A panel whose signal is missing or NaN in every body is left out (body rates in 3-DOF, or a
+//!   signal the case does not record, for example); a file whose panels are all left out is not
+//!   written.
 //! - Curves break at NaN samples, and wrapped angles (roll, yaw, μ in ±180°) break where they jump
 //!   by more than 180° between samples instead of drawing a vertical line across the panel.
 //! - Large values are shown in scaled units chosen per panel from the largest magnitude

@@ -164,6 +164,13 @@ pub fn run_case(a: &RunArgs) -> Result<(), RunCmdError> {
             .names()
             .iter()
             .zip(r)
+            // The recorded signals (the others are not computed: NaN).
+            .filter(|(n, _)| {
+                mission
+                    .output_signals
+                    .as_ref()
+                    .is_none_or(|sel| sel.contains(n))
+            })
             .map(|(n, v)| {
                 format!(
                     "    {}: {}",

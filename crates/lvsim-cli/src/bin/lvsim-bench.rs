@@ -11,7 +11,8 @@
 //! Prints one line of `key=value` pairs (machine-read by `bench/jsbsim_nesc.py`):
 //! `steps` and `evaluations` of one run, the best and median wall time of one run (s),
 //! `steps_per_s` and `ns_per_eval` from the best time (the least disturbed run on a shared
-//! machine), and `steps_per_s_median`. With `--csv`, the last run's time history is written.
+//! machine), and `steps_per_s_median`. With `--csv`, the last run's time history is written
+//! (the case's `signals`, as `lvsim run` writes them; all by default).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -138,10 +139,11 @@ fn bench(args: &Args) -> Result<(), BenchError> {
         best * 1e9 / r.evaluations as f64,
     );
     if let Some(path) = &args.csv {
-        r.write_csv(path).map_err(|e| BenchError::Write {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
+        r.write_csv_columns(path, mission.output_signals.as_deref())
+            .map_err(|e| BenchError::Write {
+                path: path.display().to_string(),
+                reason: e.to_string(),
+            })?;
     }
     Ok(())
 }

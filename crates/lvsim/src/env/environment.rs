@@ -193,7 +193,24 @@ impl Environment {
         gust_n: &Vec3<Ned, S>,
         air: bool,
     ) -> Result<EnvironmentSample<S>, EnvironmentError> {
-        if self.needs_angles() {
+        self.evaluate_parts(t_s, r_e, t_bn, gust_n, false, air)
+    }
+
+    /// As [`Environment::evaluate_for_rates`], with the latitude and longitude angles also
+    /// computed when `angles` is set: for evaluations whose outputs need only some of the
+    /// sample (the simulator's rows of selected signals). What is computed is bitwise
+    /// [`Environment::evaluate`]'s; `gravity_n` is NaN.
+    #[inline(always)]
+    pub fn evaluate_parts<S: Scalar>(
+        &self,
+        t_s: S,
+        r_e: &Vec3<Ecef, S>,
+        t_bn: Option<&Rotation<Ned, Body, S>>,
+        gust_n: &Vec3<Ned, S>,
+        angles: bool,
+        air: bool,
+    ) -> Result<EnvironmentSample<S>, EnvironmentError> {
+        if angles || self.needs_angles() {
             self.evaluate_impl::<S, true, false>(t_s, r_e, t_bn, gust_n, air)
         } else {
             self.evaluate_impl::<S, false, false>(t_s, r_e, t_bn, gust_n, air)

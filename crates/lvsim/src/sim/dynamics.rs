@@ -323,6 +323,55 @@ pub struct Evaluation<S: Scalar = f64> {
     pub moment_b: Vec3<Body, S>,
 }
 
+/// The output quantities an output evaluation ([`SixDof::evaluate_outputs`]) computes beyond
+/// what the rates need: each flag is a group of [`Evaluation`] fields with work of its own.
+/// A group left out is NaN, unless the rates compute it anyway (e.g. α, β for aerodynamics
+/// that reads them, the atmosphere for a body that needs the air); a group computed is
+/// bitwise that of the full evaluation ([`SixDof::evaluate`], [`OutputNeeds::ALL`]).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct OutputNeeds {
+    /// Geodetic latitude and longitude (`lat`, `lon`: two `atan2`).
+    pub lat_lon: bool,
+    /// Flight-path angles (`flight_path`: speed, γ, χ).
+    pub flight_path: bool,
+    /// Airspeed (`aero_angles.airspeed`), and with `air` Mach and dynamic pressure.
+    pub airspeed: bool,
+    /// α and β (`aero_angles.alpha`, `.beta`: an `atan2` and an `asin`), with the airspeed.
+    pub aero_angles: bool,
+    /// The atmosphere state (`atmosphere`), and with the airspeed Mach and dynamic pressure.
+    pub air: bool,
+}
+
+impl OutputNeeds {
+    /// Every group: the full evaluation.
+    pub const ALL: Self = Self {
+        lat_lon: true,
+        flight_path: true,
+        airspeed: true,
+        aero_angles: true,
+        air: true,
+    };
+    /// No group beyond the rates' own quantities.
+    pub const NONE: Self = Self {
+        lat_lon: false,
+        flight_path: false,
+        airspeed: false,
+        aero_angles: false,
+        air: false,
+    };
+
+    /// The groups of both.
+    pub fn union(self, o: Self) -> Self {
+        Self {
+            lat_lon: self.lat_lon || o.lat_lon,
+            flight_path: self.flight_path || o.flight_path,
+            airspeed: self.airspeed || o.airspeed,
+            aero_angles: self.aero_angles || o.aero_angles,
+            air: self.air || o.air,
+        }
+    }
+}
+
 /// `ω_E × v` for the Earth rate about z (resolved in E).
 #[inline]
 fn earth_cross<S: Scalar>(w: S, v: &Vec3<Ecef, S>) -> Vec3<Ecef, S> {
@@ -557,7 +606,7 @@ fn lift_props<S: Scalar>(p: &MassProperties<f64>) -> MassProperties<S> {
 /// Forces on a body at a given attitude: shared by both models. With `OUT = false` (the
 /// rates-only evaluations) quantities that only the outputs use are not computed and are NaN
 /// in the [`Evaluation`]: the flight-path angles, and without aerodynamics the aerodynamic
-/// angles, Mach and dynamic pressure.
+/// angles, Mach and dynamic pressure. With `OUT = true` those of `needs` are computed.
 #[allow(clippy::type_complexity)]
 #[inline(always)]
 fn forces<S: Scalar, const OUT: bool, const INERTIA: bool>(
@@ -569,6 +618,7 @@ fn forces<S: Scalar, const OUT: bool, const INERTIA: bool>(
     controls: &Controls<S>,
     omega_be_b: &Vec3<Body, S>,
     omega_bi_b: &Vec3<Body, S>,
+    needs: OutputNeeds,
 ) -> Result<
     (
         Evaluation<S>,
@@ -620,11 +670,17 @@ fn forces<S: Scalar, const OUT: bool, const INERTIA: bool>(
     let nan = S::c(f64::NAN);
     let v_air_b = t_bn * v_air_n;
     let aero_angles = match aero {
-        _ if OUT => AeroAngles::from_v_air_body(&v_air_b),
+        _ if OUT && needs.aero_angles => AeroAngles::from_v_air_body(&v_air_b),
         Some(m) if m.reads_aero_angles() => AeroAngles::from_v_air_body(&v_air_b),
-        // The aerodynamics reads the airspeed only (T_BW comes from `v_air_b` below):
-        // bitwise `from_v_air_body`'s airspeed, no `atan2`/`asin` for the angles.
+        // The aerodynamics (or the outputs) reads the airspeed only (T_BW comes from
+        // `v_air_b` below): bitwise `from_v_air_body`'s airspeed, no `atan2`/`asin` for the
+        // angles.
         Some(_) => AeroAngles {
+            airspeed: v_air_b.norm(),
+            alpha: nan,
+            beta: nan,
+        },
+        None if OUT && needs.airspeed => AeroAngles {
             airspeed: v_air_b.norm(),
             alpha: nan,
             beta: nan,
@@ -755,7 +811,7 @@ fn forces<S: Scalar, const OUT: bool, const INERTIA: bool>(
     let force_b = aero_force_b + thrust_b + rcs_force_b;
     let specific_force_n = t_bn.transpose() * force_b * props.mass_kg.recip();
     let moment_b = aero_moment_b + thrust_moment_b + controls.moment_b + rcs_moment_b;
-    let flight_path = if OUT {
+    let flight_path = if OUT && needs.flight_path {
         FlightPathAngles::from_v_ned(v_n)
     } else {
         FlightPathAngles {
@@ -910,6 +966,7 @@ impl ThreeDof {
             controls,
             &Vec3::zeros(),
             &Vec3::zeros(),
+            OutputNeeds::ALL,
         )?;
         let fr = frame_rates(&self.env, &s.fix, &v_n);
         let (r_dot, v_dot) = translational_rates_with(
@@ -1303,7 +1360,28 @@ impl SixDof {
         } else {
             controls
         };
-        self.evaluate_impl::<S, true>(t, x, controls)
+        self.evaluate_impl::<S, true>(t, x, controls, OutputNeeds::ALL)
+    }
+
+    /// As [`SixDof::evaluate`] (bitwise the same derivative), with of the output groups only
+    /// those of `needs` computed (the others NaN, see [`OutputNeeds`]): for outputs that
+    /// read part of the evaluation (the simulator's rows of selected signals).
+    #[inline]
+    pub fn evaluate_outputs<S: Scalar>(
+        &self,
+        t: S,
+        x: &SVector<S, 14>,
+        controls: &Controls<S>,
+        needs: OutputNeeds,
+    ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
+        let steered;
+        let controls = if controls.hold == AttitudeHold::Surfaces {
+            steered = self.surface_hold_controls(t, x, controls)?;
+            &steered
+        } else {
+            controls
+        };
+        self.evaluate_impl::<S, true>(t, x, controls, needs)
     }
 
     /// As [`SixDof::evaluate`], with bitwise the same derivative, for integration: quantities
@@ -1326,7 +1404,7 @@ impl SixDof {
         } else {
             controls
         };
-        self.evaluate_impl::<S, false>(t, x, controls)
+        self.evaluate_impl::<S, false>(t, x, controls, OutputNeeds::NONE)
     }
 
     /// The state derivative and the geodetic altitude (m) of [`SixDof::evaluate_rates`]
@@ -1420,6 +1498,7 @@ impl SixDof {
             controls,
             &w_be,
             &w_bi,
+            OutputNeeds::NONE,
         )?;
         if ev.aero_angles.airspeed.value().is_nan() || ev.aero_angles.airspeed.value() <= 0.0 {
             return Ok(None);
@@ -1451,12 +1530,14 @@ impl SixDof {
         Ok(Some(surface_allocation(db, &at, &props.cg_b, &need)?))
     }
 
+    /// The evaluation; with `OUT` the output groups of `needs` (ignored without `OUT`).
     #[inline(always)]
     fn evaluate_impl<S: Scalar, const OUT: bool>(
         &self,
         t: S,
         x: &SVector<S, 14>,
         controls: &Controls<S>,
+        needs: OutputNeeds,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
         let r_e = Vec3::<Ecef, S>::new(x[0], x[1], x[2]);
         let v_n = Vec3::<Ned, S>::new(x[3], x[4], x[5]);
@@ -1465,7 +1546,14 @@ impl SixDof {
         let m_prop = x[13];
         let t_bn = q.to_rotation();
         let s = if OUT {
-            self.env.evaluate(t, &r_e, None, &controls.gust_n)?
+            self.env.evaluate_parts(
+                t,
+                &r_e,
+                None,
+                &controls.gust_n,
+                needs.lat_lon,
+                needs.air || self.body.needs_air(),
+            )?
         } else {
             self.env
                 .evaluate_for_rates(t, &r_e, None, &controls.gust_n, self.body.needs_air())?
@@ -1485,6 +1573,7 @@ impl SixDof {
             controls,
             &w_be,
             &w_bi,
+            needs,
         )?;
         // The attitude hold's commanded angular acceleration (critically damped tracking of the
         // commanded T_BN: Euler angles, or (α, β, μ) on the air-relative flight path).
@@ -1546,6 +1635,7 @@ impl SixDof {
                 &steered,
                 &w_be,
                 &w_bi,
+                needs,
             )?;
             roll_moment = need.x() - (moment_b - other_forces).x();
         }

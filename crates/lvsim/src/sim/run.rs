@@ -8,8 +8,10 @@
 //! the failure, which the caller writes out.
 //!
 //! **Output rows.** Rows are sampled at multiples of the output step (the integration stops at
-//! each), plus one at every phase start and event. A row is one full evaluation of the model
-//! at its time and state. With the Adams methods the step that reaches a sample ends with a
+//! each), plus one at every phase start and event. A row is one evaluation of the model at its
+//! time and state, computing the signals the mission records (`Mission::output_signals`, all
+//! by default) and what they need ([`SignalPlan`]: the geodetic, flight-path and aerodynamic
+//! angles and the Euler angles are computed only for signals that read them). With the Adams methods the step that reaches a sample ends with a
 //! derivative evaluation there; that evaluation is made in full and handed to the row
 //! (`Sys::row_t`), so the row costs no second evaluation — the row then shows the state the
 //! integrator reached, before the quaternion's renormalization at the sample (a change at
@@ -18,8 +20,8 @@
 use nalgebra::SVector;
 
 use super::dynamics::{
-    AttitudeHold, BodyConfig, Controls, DynamicsError, Evaluation, MAX_RCS_THRUSTERS, SixDof,
-    SixDofEuler, ThreeDof,
+    AttitudeHold, BodyConfig, Controls, DynamicsError, Evaluation, MAX_RCS_THRUSTERS, OutputNeeds,
+    SixDof, SixDofEuler, ThreeDof,
 };
 use super::integrate::{
     Adams, AdamsDense, AdaptiveSettings, DenseOutput, Direction, Dop853, Dop853Dense, Dopri5,
@@ -536,7 +538,9 @@ pub struct Mission {
     pub branches: Vec<Branch>,
     /// Output sampling interval (s), independent of the integration step.
     pub output_step_s: f64,
-    /// Signals written to the CSV histories (`None`: all); checked against the catalogue.
+    /// Signals recorded in the rows and written to the CSV histories (`None`: all); checked
+    /// against the catalogue. With a selection only these are computed: the rows' other
+    /// columns (built-in and component signals) are NaN.
     pub output_signals: Option<Vec<String>>,
 }
 
@@ -599,10 +603,108 @@ struct Signals {
     /// Whether `ids` are `0, 1, …` (the catalogue registers [`SIGNALS`] first): a row's
     /// built-in signals are then copied as one block.
     ids_leading: bool,
-    /// `delta_<surface>_deg`: surface name and id (the aerodynamic components' signals).
+    /// `delta_<surface>_deg`: surface name and id (the aerodynamic components' signals), of
+    /// those recorded.
     surfaces: Vec<(String, SignalId)>,
-    /// `<tank>_propellant_kg`: tank name and id (the tanks' signals).
+    /// `<tank>_propellant_kg`: tank name and id (the tanks' signals), of those recorded.
     tanks: Vec<(String, SignalId)>,
+    /// The built-in signals recorded and what computing them takes.
+    plan: SignalPlan,
+}
+
+/// Which built-in signals ([`SIGNALS`]) an evaluation computes, and the work that takes: the
+/// groups of the model's evaluation they read ([`OutputNeeds`]) and whether the Euler angles
+/// are formed. Made once per run (for the rows, from `Mission::output_signals`) and per
+/// event on a catalogue signal; the signals outside it are NaN.
+#[derive(Clone, Debug, PartialEq)]
+struct SignalPlan {
+    /// Indices into [`SIGNALS`] of the signals computed (`None`: all).
+    selected: Option<Vec<usize>>,
+    /// The evaluation's output groups they read.
+    needs: OutputNeeds,
+    /// Whether they include a 3-2-1 Euler angle (`roll_deg`, `pitch_deg`, `yaw_deg`).
+    euler: bool,
+}
+
+impl SignalPlan {
+    /// Every signal.
+    fn all() -> Self {
+        Self {
+            selected: None,
+            needs: OutputNeeds::ALL,
+            euler: true,
+        }
+    }
+
+    /// The signals of `indices` (into [`SIGNALS`]; others ignored).
+    fn of(indices: impl IntoIterator<Item = usize>) -> Self {
+        let mut selected: Vec<usize> = indices.into_iter().filter(|k| *k < SIGNALS.len()).collect();
+        selected.sort_unstable();
+        selected.dedup();
+        let mut needs = OutputNeeds::NONE;
+        let mut euler = false;
+        for &k in &selected {
+            let (n, e) = signal_needs(SIGNALS[k]);
+            needs = needs.union(n);
+            euler |= e;
+        }
+        Self {
+            selected: Some(selected),
+            needs,
+            euler,
+        }
+    }
+
+    /// The plan of the built-in signals among `names` (`None`: all).
+    fn of_names(names: Option<&[String]>) -> Self {
+        match names {
+            None => Self::all(),
+            Some(names) => Self::of(names.iter().filter_map(|n| signal_index(n))),
+        }
+    }
+}
+
+/// What the built-in signal `name` reads beyond the state and the quantities every
+/// evaluation has (altitude, mass, forces, wind, gimbal): the groups of the model's
+/// evaluation, and whether the Euler angles. One arm per signal that needs anything, in
+/// [`SIGNALS`] order (the rest read only what is always there).
+fn signal_needs(name: &str) -> (OutputNeeds, bool) {
+    let n = OutputNeeds::NONE;
+    match name {
+        "latitude_deg" | "longitude_deg" => (OutputNeeds { lat_lon: true, ..n }, false),
+        "speed_m_s" | "flight_path_angle_deg" | "heading_deg" => (
+            OutputNeeds {
+                flight_path: true,
+                ..n
+            },
+            false,
+        ),
+        "airspeed_m_s" => (
+            OutputNeeds {
+                airspeed: true,
+                ..n
+            },
+            false,
+        ),
+        "mach" | "qbar_Pa" => (
+            OutputNeeds {
+                airspeed: true,
+                air: true,
+                ..n
+            },
+            false,
+        ),
+        "alpha_deg" | "beta_deg" => (
+            OutputNeeds {
+                aero_angles: true,
+                ..n
+            },
+            false,
+        ),
+        "roll_deg" | "pitch_deg" | "yaw_deg" => (n, true),
+        "density_kg_m3" | "speed_of_sound_m_s" => (OutputNeeds { air: true, ..n }, false),
+        _ => (n, false),
+    }
 }
 
 const SIGNALS: [&str; 40] = [
@@ -657,6 +759,12 @@ fn catalogue(mission: &Mission) -> (Catalogue, Signals) {
     // Component signals: every surface of every aerodynamic database flown, every tank.
     let mut surfaces: Vec<(String, SignalId)> = Vec::new();
     let mut tanks: Vec<(String, SignalId)> = Vec::new();
+    let recorded = |name: &str| {
+        mission
+            .output_signals
+            .as_ref()
+            .is_none_or(|sel| sel.iter().any(|s| s == name))
+    };
     for p in mission
         .phases
         .iter()
@@ -682,6 +790,11 @@ fn catalogue(mission: &Mission) -> (Catalogue, Signals) {
         }
     }
     let ids_leading = ids.iter().enumerate().all(|(k, id)| id.0 == k);
+    // Registered for every component (the columns exist), recorded only when selected.
+    let names = c.names();
+    surfaces.retain(|(_, id)| recorded(&names[id.0]));
+    tanks.retain(|(_, id)| recorded(&names[id.0]));
+    let plan = SignalPlan::of_names(mission.output_signals.as_deref());
     (
         c,
         Signals {
@@ -689,6 +802,7 @@ fn catalogue(mission: &Mission) -> (Catalogue, Signals) {
             ids_leading,
             surfaces,
             tanks,
+            plan,
         },
     )
 }
@@ -729,8 +843,11 @@ struct Sys<'a, M, const N: usize> {
     /// at the step's end (the Adams methods) then hands the row its evaluation, and the row
     /// costs no second evaluation of the model.
     row_t: f64,
-    /// The full evaluation made at `row_t`, with the time and state it was made at.
+    /// The evaluation made at `row_t` (of the output groups the rows need), with the time
+    /// and state it was made at.
     row_stash: Option<(f64, SVector<f64, N>, Evaluation)>,
+    /// The output groups of the evaluation at `row_t` (those of the rows' [`SignalPlan`]).
+    row_needs: OutputNeeds,
 }
 
 impl<'a, M, const N: usize> Sys<'a, M, N> {
@@ -741,6 +858,7 @@ impl<'a, M, const N: usize> Sys<'a, M, N> {
         gust_n: &'a std::cell::Cell<Vec3<Ned>>,
         alt_cache: &'a AltitudeCache,
         rcs_held: &'a std::cell::Cell<Option<[f64; MAX_RCS_THRUSTERS]>>,
+        row_needs: OutputNeeds,
     ) -> Self {
         let all_constant =
             law.custom.is_none() && law.schedules().all(|s| matches!(s, Schedule::Constant(_)));
@@ -767,6 +885,7 @@ impl<'a, M, const N: usize> Sys<'a, M, N> {
             rcs_hold: law.hold == AttitudeHold::Rcs,
             row_t: f64::NAN,
             row_stash: None,
+            row_needs,
         }
     }
 
@@ -811,7 +930,7 @@ impl<const N: usize, M: Model<N>> OdeSystem<N> for Sys<'_, M, N> {
             }
         };
         if t.to_bits() == self.row_t.to_bits() {
-            let (dx, ev) = self.model.evaluate(t, x, c)?;
+            let (dx, ev) = self.model.evaluate_outputs(t, x, c, self.row_needs)?;
             self.alt_cache.set(x.as_slice(), ev.alt);
             self.row_stash = Some((t, *x, ev));
             return Ok(dx);
@@ -839,11 +958,11 @@ impl Model<13> for SixDofEuler {
     ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
         SixDofEuler::hold_deflections(self, t, x, c)
     }
-    fn euler_and_rates(&self, x: &SVector<f64, 13>, _ev: &Evaluation) -> (EulerAngles, Vec3<Body>) {
-        (
-            EulerAngles::new(x[6], x[7], x[8]),
-            Vec3::new(x[9], x[10], x[11]),
-        )
+    fn euler(&self, x: &SVector<f64, 13>, _ev: &Evaluation) -> EulerAngles {
+        EulerAngles::new(x[6], x[7], x[8])
+    }
+    fn body_rates(x: &SVector<f64, 13>) -> Vec3<Body> {
+        Vec3::new(x[9], x[10], x[11])
     }
     fn propellant(x: &SVector<f64, 13>) -> f64 {
         x[12]
@@ -865,6 +984,18 @@ trait Model<const N: usize> {
         x: &SVector<f64, N>,
         c: &Controls,
     ) -> Result<(SVector<f64, N>, Evaluation), DynamicsError>;
+    /// As `evaluate` (bitwise the same derivative and the same values computed), with the
+    /// output groups outside `needs` allowed to be NaN (`SixDof::evaluate_outputs`); by
+    /// default all are computed.
+    fn evaluate_outputs(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        c: &Controls,
+        _needs: OutputNeeds,
+    ) -> Result<(SVector<f64, N>, Evaluation), DynamicsError> {
+        self.evaluate(t, x, c)
+    }
     /// The derivative for the integrator (bitwise that of `evaluate`) and the geodetic
     /// altitude (m) of the evaluation: all the integrator needs, so the evaluation record
     /// (`SixDof::evaluate_rates`) is not moved out of the model.
@@ -896,7 +1027,10 @@ trait Model<const N: usize> {
     ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
         Ok(None)
     }
-    fn euler_and_rates(&self, x: &SVector<f64, N>, ev: &Evaluation) -> (EulerAngles, Vec3<Body>);
+    /// The 3-2-1 Euler angles of T_BN.
+    fn euler(&self, x: &SVector<f64, N>, ev: &Evaluation) -> EulerAngles;
+    /// The inertial body rates (rad/s; NaN where they are not states).
+    fn body_rates(x: &SVector<f64, N>) -> Vec3<Body>;
     fn propellant(x: &SVector<f64, N>) -> f64;
     fn set_propellant(x: &mut SVector<f64, N>, m: f64);
     fn normalize(x: &mut SVector<f64, N>);
@@ -920,12 +1054,13 @@ impl Model<7> for ThreeDof {
     ) -> Result<(SVector<f64, 7>, f64), DynamicsError> {
         ThreeDof::evaluate_rates(self, t, x, c).map(|(dx, ev)| (dx, ev.alt))
     }
-    fn euler_and_rates(&self, _x: &SVector<f64, 7>, ev: &Evaluation) -> (EulerAngles, Vec3<Body>) {
-        // The imposed attitude; rates are not states of the point-mass model.
-        (
-            EulerAngles::from_rotation(&ev.t_bn),
-            Vec3::new(f64::NAN, f64::NAN, f64::NAN),
-        )
+    fn euler(&self, _x: &SVector<f64, 7>, ev: &Evaluation) -> EulerAngles {
+        // The imposed attitude.
+        EulerAngles::from_rotation(&ev.t_bn)
+    }
+    fn body_rates(_x: &SVector<f64, 7>) -> Vec3<Body> {
+        // Rates are not states of the point-mass model.
+        Vec3::new(f64::NAN, f64::NAN, f64::NAN)
     }
     fn propellant(x: &SVector<f64, 7>) -> f64 {
         x[6]
@@ -947,6 +1082,15 @@ impl Model<14> for SixDof {
         c: &Controls,
     ) -> Result<(SVector<f64, 14>, Evaluation), DynamicsError> {
         SixDof::evaluate(self, t, x, c)
+    }
+    fn evaluate_outputs(
+        &self,
+        t: f64,
+        x: &SVector<f64, 14>,
+        c: &Controls,
+        needs: OutputNeeds,
+    ) -> Result<(SVector<f64, 14>, Evaluation), DynamicsError> {
+        SixDof::evaluate_outputs(self, t, x, c, needs)
     }
     fn rates(
         &self,
@@ -972,9 +1116,12 @@ impl Model<14> for SixDof {
     ) -> Result<Option<[f64; MAX_SURFACES]>, DynamicsError> {
         SixDof::hold_deflections(self, t, x, c)
     }
-    fn euler_and_rates(&self, x: &SVector<f64, 14>, _ev: &Evaluation) -> (EulerAngles, Vec3<Body>) {
+    fn euler(&self, x: &SVector<f64, 14>, _ev: &Evaluation) -> EulerAngles {
         let q = Quat::<Ned, Body>::from_components_unchecked([x[6], x[7], x[8], x[9]]);
-        (EulerAngles::from_quat(&q), Vec3::new(x[10], x[11], x[12]))
+        EulerAngles::from_quat(&q)
+    }
+    fn body_rates(x: &SVector<f64, 14>) -> Vec3<Body> {
+        Vec3::new(x[10], x[11], x[12])
     }
     fn propellant(x: &SVector<f64, 14>) -> f64 {
         x[13]
@@ -1056,8 +1203,9 @@ pub fn signal_names() -> &'static [&'static str] {
     &SIGNALS
 }
 
-/// All output signals at `(t, x)` in [`SIGNALS`] order: one evaluation of the model, shared by
-/// the outputs and by events on any signal.
+/// The output signals of `plan` at `(t, x)` in [`SIGNALS`] order (the others may be NaN): one
+/// evaluation of the model, shared by the outputs and by events on any signal.
+#[allow(clippy::too_many_arguments)]
 fn signal_values<const N: usize, M: Model<N>>(
     m: &M,
     law: &ControlLaw,
@@ -1067,17 +1215,19 @@ fn signal_values<const N: usize, M: Model<N>>(
     x: &SVector<f64, N>,
     gust_n: Vec3<Ned>,
     rcs_duty: Option<[f64; MAX_RCS_THRUSTERS]>,
+    plan: &SignalPlan,
 ) -> Result<[f64; SIGNALS.len()], StepError> {
     let mut c = law.controls_at(m.env(), t, t - t_phase0, x.as_slice())?;
     c.gust_n = gust_n;
     if let Some(d) = rcs_duty {
         c.rcs_duty = d;
     }
-    let (_, ev) = m.evaluate(t, x, &c)?;
-    Ok(signals_of_evaluation(m, t, phase, x, &ev))
+    let (_, ev) = m.evaluate_outputs(t, x, &c, plan.needs)?;
+    Ok(signals_of_evaluation(m, t, phase, x, &ev, plan.euler))
 }
 
-/// The output signals of an evaluation `ev` of the model at `(t, x)` (see [`signal_values`]).
+/// The output signals of an evaluation `ev` of the model at `(t, x)` (see [`signal_values`]);
+/// the Euler angles only with `euler` (else NaN), the others from what `ev` holds.
 #[inline]
 fn signals_of_evaluation<const N: usize, M: Model<N>>(
     m: &M,
@@ -1085,8 +1235,14 @@ fn signals_of_evaluation<const N: usize, M: Model<N>>(
     phase: usize,
     x: &SVector<f64, N>,
     ev: &Evaluation,
+    euler: bool,
 ) -> [f64; SIGNALS.len()] {
-    let (e, w) = m.euler_and_rates(x, ev);
+    let e = if euler {
+        m.euler(x, ev)
+    } else {
+        EulerAngles::new(f64::NAN, f64::NAN, f64::NAN)
+    };
+    let w = M::body_rates(x);
     [
         t,
         phase as f64,
@@ -1143,7 +1299,9 @@ struct RowContext<'a> {
     rcs_duty: Option<[f64; MAX_RCS_THRUSTERS]>,
 }
 
-/// Appends the row at `(t, x)` to `rows` (nothing on an error).
+/// Appends the row at `(t, x)` to `rows` (nothing on an error): the signals of `sig.plan`, the
+/// other built-in columns NaN; `evaluated`, the evaluation already made there, must hold the
+/// plan's output groups.
 fn write_row<const N: usize, M: Model<N>>(
     rows: &mut Rows,
     m: &M,
@@ -1157,17 +1315,35 @@ fn write_row<const N: usize, M: Model<N>>(
     evaluated: Option<&Evaluation>,
 ) -> Result<(), StepError> {
     let v = match evaluated {
-        Some(ev) => signals_of_evaluation(m, t, phase, x, ev),
-        None => signal_values(m, law, t, t_phase0, phase, x, ctx.gust_n, ctx.rcs_duty)?,
+        Some(ev) => signals_of_evaluation(m, t, phase, x, ev, sig.plan.euler),
+        None => signal_values(
+            m,
+            law,
+            t,
+            t_phase0,
+            phase,
+            x,
+            ctx.gust_n,
+            ctx.rcs_duty,
+            &sig.plan,
+        )?,
     };
-    let mut r = if sig.ids_leading {
-        rows.push_leading(&v)
-    } else {
-        let mut r = rows.push();
-        for (id, val) in sig.ids.iter().zip(&v) {
-            r.set(*id, *val);
+    let mut r = match &sig.plan.selected {
+        None if sig.ids_leading => rows.push_leading(&v),
+        None => {
+            let mut r = rows.push();
+            for (id, val) in sig.ids.iter().zip(&v) {
+                r.set(*id, *val);
+            }
+            r
         }
-        r
+        Some(selected) => {
+            let mut r = rows.push();
+            for &k in selected {
+                r.set(sig.ids[k], v[k]);
+            }
+            r
+        }
     };
     if !sig.surfaces.is_empty()
         && let Err(e) = surface_columns(m, sig, law, t, t_phase0, x, ctx, &mut r)
@@ -1656,6 +1832,14 @@ where
             .take(MAX_EVENTS - 1)
             .map(|e| (e.signal, e.threshold))
             .collect();
+        // The plan of each catalogue signal an event watches (that signal alone).
+        let event_plans: Vec<(usize, SignalPlan)> = watched
+            .iter()
+            .filter_map(|(s, _)| match s {
+                EventSignal::Signal(i) => Some((*i, SignalPlan::of([*i]))),
+                _ => None,
+            })
+            .collect();
         let mut g = |tt: f64, xx: &SVector<f64, N>, out: &mut [f64; MAX_EVENTS]| {
             // Only the phase's events; the other slots are off (their values stay 0).
             for (slot, &(signal, threshold)) in out.iter_mut().zip(&watched) {
@@ -1663,16 +1847,21 @@ where
                     EventSignal::Signal(i) => {
                         // A failed evaluation gives NaN, which stops the run with a named
                         // event error rather than missing the event.
-                        signal_values(
-                            &model,
-                            &phase.controls,
-                            tt,
-                            t_phase0,
-                            pi,
-                            xx,
-                            gust.get(),
-                            rcs_held.get(),
-                        )
+                        let plan = event_plans.iter().find(|(j, _)| *j == i).map(|(_, p)| p);
+                        plan.and_then(|plan| {
+                            signal_values(
+                                &model,
+                                &phase.controls,
+                                tt,
+                                t_phase0,
+                                pi,
+                                xx,
+                                gust.get(),
+                                rcs_held.get(),
+                                plan,
+                            )
+                            .ok()
+                        })
                         .map_or(f64::NAN, |v| v[i] - threshold)
                     }
                     s => {
@@ -1698,6 +1887,7 @@ where
             &gust,
             &alt_cache,
             &rcs_held,
+            sig.plan.needs,
         );
         // The state an integration reached before its renormalization (for the row there).
         let mut row_pre: Option<SVector<f64, N>> = None;
@@ -2080,7 +2270,7 @@ mod tests {
         let gust = std::cell::Cell::new(Vec3::<Ned>::new(0.0, 0.0, 0.0));
         let alt_cache = AltitudeCache::default();
         let rcs = std::cell::Cell::new(None);
-        let mut sys = Sys::new(&model, law, 0.0, &gust, &alt_cache, &rcs);
+        let mut sys = Sys::new(&model, law, 0.0, &gust, &alt_cache, &rcs, OutputNeeds::ALL);
         let mut x = m.initial.state_6dof();
         x[3] += 3.0;
         x[11] += 0.02;
@@ -2103,10 +2293,141 @@ mod tests {
         sys.derivative(t, &x).unwrap();
         let ev = *sys.take_row_evaluation(t, &x).unwrap();
         assert!(sys.take_row_evaluation(t, &x).is_none(), "handed out once");
-        let kept = signals_of_evaluation(&model, t, 0, &x, &ev);
-        let fresh = signal_values(&model, law, t, 0.0, 0, &x, gust.get(), None).unwrap();
+        let kept = signals_of_evaluation(&model, t, 0, &x, &ev, true);
+        let all = SignalPlan::all();
+        let fresh = signal_values(&model, law, t, 0.0, 0, &x, gust.get(), None, &all).unwrap();
         for (k, (a, b)) in kept.iter().zip(&fresh).enumerate() {
             assert_eq!(a.to_bits(), b.to_bits(), "{}: {a} vs {b}", SIGNALS[k]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod selection_tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+    use crate::sim::integrate::AdamsMethod;
+
+    fn example(name: &str) -> Mission {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples")
+            .join(name);
+        crate::sim::case::load_case(&path).unwrap()
+    }
+
+    /// Every fixed-step phase (main body and branches) flown with `integrator`.
+    fn with_integrator(mut m: Mission, integrator: IntegratorChoice) -> Mission {
+        for p in m
+            .phases
+            .iter_mut()
+            .chain(m.branches.iter_mut().flat_map(|b| b.phases.iter_mut()))
+        {
+            if !matches!(p.integrator, IntegratorChoice::Adaptive { .. }) {
+                p.integrator = integrator.clone();
+            }
+        }
+        m
+    }
+
+    /// `sel`'s columns of `r` are bitwise those of `full`, the other columns NaN in every row;
+    /// the same run (time, events, steps), branches included.
+    fn assert_selected_columns(full: &RunResult, r: &RunResult, sel: &[String], what: &str) {
+        assert_eq!(r.status, full.status, "{what}");
+        assert_eq!(r.t_final.to_bits(), full.t_final.to_bits(), "{what}");
+        assert_eq!(r.events, full.events, "{what}");
+        assert_eq!(r.steps, full.steps, "{what}");
+        assert_eq!(r.catalogue, full.catalogue, "{what}");
+        assert_eq!(r.rows.len(), full.rows.len(), "{what}");
+        for name in full.catalogue.names() {
+            let (a, b) = (full.column(name).unwrap(), r.column(name).unwrap());
+            if sel.contains(name) {
+                for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+                    assert_eq!(
+                        x.to_bits(),
+                        y.to_bits(),
+                        "{what}: {name} row {k}: {x} vs {y}"
+                    );
+                }
+            } else {
+                assert!(b.iter().all(|v| v.is_nan()), "{what}: {name} not selected");
+            }
+        }
+        assert_eq!(r.branches.len(), full.branches.len(), "{what}");
+        for ((n, fb), (_, rb)) in full.branches.iter().zip(&r.branches) {
+            assert_selected_columns(fb, rb, sel, &format!("{what}, branch {n}"));
+        }
+    }
+
+    /// A run that records a selection of signals (`Mission::output_signals`) computes only
+    /// those (`SignalPlan`), and its rows hold bitwise the full run's values in the selected
+    /// columns: each signal of the catalogue alone, and the JSBSim benchmark's selection, in
+    /// the two benchmark cases (6-DOF; AB4, whose rows read the integrator's evaluation, and
+    /// RK4, whose rows make their own), the winged cone (6-DOF, surfaces hold, ended by an
+    /// event on Mach) and the two-stage launcher (3-DOF, tanks, a separated branch).
+    #[test]
+    fn selected_signals_are_the_full_rows_columns() {
+        let ab4 = IntegratorChoice::Adams {
+            method: AdamsMethod::Ab4,
+            step_s: 0.02,
+        };
+        let rk4 = IntegratorChoice::Rk4 { step_s: 0.02 };
+        let missions = [
+            (
+                "ball AB4",
+                with_integrator(example("jsbsim-ball.toml"), ab4.clone()),
+            ),
+            (
+                "ball RK4",
+                with_integrator(example("jsbsim-ball.toml"), rk4.clone()),
+            ),
+            (
+                "brick AB4",
+                with_integrator(example("nesc/atmos_02_tumbling_brick.toml"), ab4),
+            ),
+            (
+                "brick RK4",
+                with_integrator(example("nesc/atmos_02_tumbling_brick.toml"), rk4),
+            ),
+            ("winged cone", example("winged-cone-glide.toml")),
+            ("two-stage", example("two-stage-to-orbit.toml")),
+        ];
+        let bench: Vec<String> = [
+            "time_s",
+            "roll_deg",
+            "pitch_deg",
+            "yaw_deg",
+            "altitude_m",
+            "latitude_deg",
+            "longitude_deg",
+        ]
+        .map(String::from)
+        .to_vec();
+        // Each built-in signal must be finite somewhere in some full run, so that no
+        // comparison below is only NaN against NaN.
+        let mut finite = [false; SIGNALS.len()];
+        for (what, m) in missions {
+            let mut m = m;
+            m.output_signals = None;
+            let full = run(&m);
+            assert!(matches!(full.status, Status::Stopped { .. }), "{what}");
+            for (k, name) in SIGNALS.iter().enumerate() {
+                finite[k] |= full.column(name).unwrap().iter().any(|v| v.is_finite());
+            }
+            let mut selections: Vec<Vec<String>> = full
+                .catalogue
+                .names()
+                .iter()
+                .map(|n| vec![n.clone()])
+                .collect();
+            selections.push(bench.clone());
+            for sel in selections {
+                m.output_signals = Some(sel.clone());
+                let r = run(&m);
+                assert_selected_columns(&full, &r, &sel, &format!("{what}, {sel:?}"));
+            }
+        }
+        for (k, f) in finite.iter().enumerate() {
+            assert!(f, "{} is NaN in every run", SIGNALS[k]);
         }
     }
 }
