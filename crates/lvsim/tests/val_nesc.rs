@@ -155,7 +155,10 @@ fn check_case(file: &str, dir: &str) -> BTreeMap<&'static str, f64> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../examples/nesc")
         .join(file);
-    let mission = load_case(&path).unwrap();
+    let mut mission = load_case(&path).unwrap();
+    // Every state column the references share (the brick's case file records only the
+    // JSBSim benchmark's columns).
+    mission.output_signals = None;
     let result = run(&mission);
     assert!(
         matches!(result.status, Status::Stopped { .. }),
