@@ -10,12 +10,13 @@
 //! **Output rows.** Rows are sampled at multiples of the output step (the integration stops at
 //! each), plus one at every phase start and event. A row is one evaluation of the model at its
 //! time and state, computing the signals the mission records (`Mission::output_signals`, all
-//! by default) and what they need ([`SignalPlan`]: the geodetic, flight-path and aerodynamic
-//! angles and the Euler angles are computed only for signals that read them). With the Adams methods the step that reaches a sample ends with a
-//! derivative evaluation there; that evaluation is made in full and handed to the row
-//! (`Sys::row_t`), so the row costs no second evaluation — the row then shows the state the
-//! integrator reached, before the quaternion's renormalization at the sample (a change at
-//! round-off level: 1e-11 relative in the benchmark cases, see `val_row_evaluation…`).
+//! by default) and what they read (`SignalPlan`: the geodetic, flight-path, aerodynamic and
+//! Euler angles only for signals that read them; the other columns NaN). With the Adams
+//! methods the step that reaches a sample ends with a derivative evaluation there; that
+//! evaluation is made with the rows' output groups and handed to the row (`Sys::row_t`), so
+//! the row costs no second evaluation — the row then shows the state the integrator reached,
+//! before the quaternion's renormalization at the sample (a change at round-off level: 1e-11
+//! relative in the benchmark cases, see `val_row_evaluation…`).
 
 use nalgebra::SVector;
 
@@ -581,7 +582,7 @@ pub struct EventRecord {
 pub struct RunResult {
     /// Signal names (with units), column order of `rows`.
     pub catalogue: Catalogue,
-    /// Sampled outputs.
+    /// Sampled outputs (NaN in the columns `Mission::output_signals` leaves out).
     pub rows: Rows,
     /// Events that fired.
     pub events: Vec<EventRecord>,
