@@ -77,6 +77,9 @@ pub struct Factor {
     sval: Vec<f64>,
     /// `None`: automatic (see [`Factor::factorize`]).
     scaling_sweeps: Option<usize>,
+    /// Automatic scaling: factorizations in a row that were done scaled (0: the last one
+    /// was not). While in `1..SCALED_PROBE`, the next factorization is scaled directly.
+    scaled_streak: usize,
     x: Vec<f64>,
     xl: Vec<f64>,
     // State.
@@ -117,6 +120,7 @@ impl Factor {
             rowmax: Vec::new(),
             sval: Vec::new(),
             scaling_sweeps: None,
+            scaled_streak: 0,
             x: vec![0.0; n],
             xl: Vec::new(),
             factorized: false,
@@ -156,7 +160,11 @@ impl Factor {
     /// Scaling (see [`Factor::set_scaling_sweeps`]): by default the matrix is factorized
     /// unscaled, and if the delayed pivots cascade (more than `n / 4` delays) the attempt is
     /// abandoned and the matrix refactorized after [`DEFAULT_SCALING_SWEEPS`] sweeps of
-    /// symmetric equilibration ([`Stats::rescaled`] tells).
+    /// symmetric equilibration ([`Stats::rescaled`] tells). Successive matrices of an
+    /// optimizer are alike, so after an abandoned attempt the next factorizations are
+    /// equilibrated directly, without the unscaled attempt, and every `SCALED_PROBE`-th (8th)
+    /// one tries unscaled again ([`Stats::abandoned`] tells whether an attempt was
+    /// abandoned).
     pub fn factorize(
         &mut self,
         analysis: &Analysis,
@@ -168,21 +176,28 @@ impl Factor {
                 .factorize_inner(analysis, values, pivot_tol, k, None)
                 .map(|r| r.unwrap_or_default()),
             None => {
-                let limit = (analysis.n / 4).max(1);
-                match self.factorize_inner(analysis, values, pivot_tol, 0, Some(limit))? {
-                    Some(inertia) => Ok(inertia),
-                    None => {
-                        let r = self.factorize_inner(
-                            analysis,
-                            values,
-                            pivot_tol,
-                            DEFAULT_SCALING_SWEEPS,
-                            None,
-                        )?;
-                        self.stats.rescaled = true;
-                        Ok(r.unwrap_or_default())
+                let direct = self.scaled_streak > 0 && self.scaled_streak < SCALED_PROBE;
+                if !direct {
+                    let limit = (analysis.n / 4).max(1);
+                    if let Some(inertia) =
+                        self.factorize_inner(analysis, values, pivot_tol, 0, Some(limit))?
+                    {
+                        self.scaled_streak = 0;
+                        return Ok(inertia);
                     }
+                    self.scaled_streak = 0;
                 }
+                let r = self.factorize_inner(
+                    analysis,
+                    values,
+                    pivot_tol,
+                    DEFAULT_SCALING_SWEEPS,
+                    None,
+                )?;
+                self.stats.rescaled = true;
+                self.stats.abandoned = !direct;
+                self.scaled_streak += 1;
+                Ok(r.unwrap_or_default())
             }
         }
     }
@@ -234,40 +249,19 @@ impl Factor {
         self.scale.clear();
         self.scale.resize(n, 1.0);
         self.sval.clear();
+        let mut amax = amax;
         if sweeps > 0 {
-            self.sval.extend_from_slice(values);
-        }
-        for _ in 0..sweeps {
-            self.rowmax.clear();
+            self.sval.resize(values.len(), 0.0);
             self.rowmax.resize(n, 0.0);
-            for (&v, &(r, c)) in self.sval.iter().zip(&analysis.ent_rc) {
-                let a = v.abs();
-                let (r, c) = (r as usize, c as usize);
-                self.rowmax[r] = if a > self.rowmax[r] {
-                    a
-                } else {
-                    self.rowmax[r]
-                };
-                self.rowmax[c] = if a > self.rowmax[c] {
-                    a
-                } else {
-                    self.rowmax[c]
-                };
-            }
-            for (sc, &m) in self.scale.iter_mut().zip(&self.rowmax) {
-                if m > 0.0 {
-                    *sc /= m.sqrt();
-                }
-            }
-            for ((sv, &v), &(r, c)) in self.sval.iter_mut().zip(values).zip(&analysis.ent_rc) {
-                *sv = v * self.scale[r as usize] * self.scale[c as usize];
-            }
+            amax = equilibrate(
+                values,
+                &analysis.ent_rc,
+                sweeps,
+                &mut self.scale,
+                &mut self.rowmax,
+                &mut self.sval,
+            );
         }
-        let amax = if sweeps > 0 {
-            self.sval.iter().fold(0.0f64, |m, v| m.max(v.abs()))
-        } else {
-            amax
-        };
         let values = if sweeps > 0 { &self.sval[..] } else { values };
         let zero = ZeroTest {
             rel: self.zero_tol_rel,
@@ -607,8 +601,50 @@ impl Factor {
     }
 }
 
+/// Symmetric Ruiz equilibration: `sweeps` times `s_i ← s_i / √max_j |v_ij| s_i s_j` (the
+/// scaled magnitudes computed on the fly from `values`), then `sval = S K S` once; returns
+/// `max |sval|`. `scale` starts at ones; `rowmax` is workspace of length `n`.
+#[inline(never)]
+fn equilibrate(
+    values: &[f64],
+    ent_rc: &[(u32, u32)],
+    sweeps: usize,
+    scale: &mut [f64],
+    rowmax: &mut [f64],
+    sval: &mut [f64],
+) -> f64 {
+    for _ in 0..sweeps {
+        rowmax.fill(0.0);
+        for (&v, &(r, c)) in values.iter().zip(ent_rc) {
+            let (r, c) = (r as usize, c as usize);
+            let a = v.abs() * scale[r] * scale[c];
+            if a > rowmax[r] {
+                rowmax[r] = a;
+            }
+            if a > rowmax[c] {
+                rowmax[c] = a;
+            }
+        }
+        for (sc, &m) in scale.iter_mut().zip(&*rowmax) {
+            if m > 0.0 {
+                *sc /= m.sqrt();
+            }
+        }
+    }
+    let mut amax = 0.0f64;
+    for ((sv, &v), &(r, c)) in sval.iter_mut().zip(values).zip(ent_rc) {
+        *sv = v * scale[r as usize] * scale[c as usize];
+        amax = if sv.abs() > amax { sv.abs() } else { amax };
+    }
+    amax
+}
+
 /// Default number of equilibration sweeps (see [`Factor::set_scaling_sweeps`]).
 pub const DEFAULT_SCALING_SWEEPS: usize = 3;
+
+/// Automatic scaling: after an abandoned unscaled attempt, the next `SCALED_PROBE − 1`
+/// factorizations are equilibrated directly, the one after tries unscaled again.
+const SCALED_PROBE: usize = 8;
 
 /// A column that cancelled to at most this fraction of its gross diagonal magnitude (see
 /// [`ZeroTest`]) may be a zero pivot.

@@ -48,7 +48,10 @@
 //!   where an exactly dependent row cancels), settable by [`Factor::set_zero_tol_rel`].
 //! * **Scaling**: when delays cascade (more than `n/4`, as on IPOPT iterates with huge barrier
 //!   terms, where fronts grew to half the matrix), the factorization is restarted on the
-//!   symmetric Ruiz equilibration `S K S` (3 sweeps); the solve undoes `S`.
+//!   symmetric Ruiz equilibration `S K S` (3 sweeps); the solve undoes `S`. Successive
+//!   matrices of an optimizer are alike, so after such an abandoned attempt the next 7
+//!   factorizations are equilibrated from the start (no abandoned attempt), then one tries
+//!   unscaled again.
 //! * **Inertia** by Sylvester's law from the block-diagonal `D`: a 1×1 pivot counts by its
 //!   sign, a 2×2 pivot with negative determinant counts one of each, one with positive
 //!   determinant twice the sign of its diagonal.
@@ -115,6 +118,8 @@ pub struct Stats {
     pub max_front: usize,
     /// The automatic scaling refactorized the matrix equilibrated (delays cascaded).
     pub rescaled: bool,
+    /// An unscaled attempt was abandoned (delays cascaded) before the scaled factorization.
+    pub abandoned: bool,
 }
 
 /// Errors of the analysis, factorization and solve.

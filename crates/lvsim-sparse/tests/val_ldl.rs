@@ -377,6 +377,54 @@ fn val_ipopt_kkt_dumps() {
     }
 }
 
+/// Automatic scaling across factorizations: the cascading shuttle iterate is abandoned
+/// unscaled once, then factorized equilibrated directly (same inertia, same solution bits as
+/// the scaled refactorization, no abandoned attempt) until the 8th scaled one in a row, after
+/// which the unscaled attempt is made again.
+#[test]
+fn val_scaling_is_kept_across_factorizations() {
+    let read = |name: &str| {
+        let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+        parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap()
+    };
+    let (a50, a1) = (read("kkt-n568-50.txt"), read("kkt-n568-1.txt"));
+    let an = Analysis::new(a50.n, &a50.row_ptr, &a50.cols).unwrap();
+    assert_eq!(
+        (a1.row_ptr.clone(), a1.cols.clone()),
+        (a50.row_ptr.clone(), a50.cols.clone())
+    );
+    let reference = dense_inertia(&a50);
+    let b: Vec<f64> = (0..a50.n).map(|i| ((i * 7 + 3) as f64).sin()).collect();
+    let mut f = Factor::new(&an);
+    let mut first = Vec::new();
+    for k in 0..10 {
+        let inertia = f.factorize(&an, &a50.vals, U).unwrap();
+        assert_eq!(inertia, reference, "factorization {k}");
+        let st = f.stats();
+        assert!(st.rescaled, "factorization {k}: {st:?}");
+        // Abandoned: the first, and the 9th (the probe after 8 scaled in a row).
+        assert_eq!(st.abandoned, k == 0 || k == 8, "factorization {k}: {st:?}");
+        let mut x = b.clone();
+        f.solve(&an, &mut x).unwrap();
+        if k == 0 {
+            first = x;
+        } else {
+            assert_eq!(x, first, "factorization {k}: the same scaled factor");
+        }
+    }
+    // Within a scaled run (the 10th was the 2nd of a new run), an iterate that would not
+    // need it is equilibrated too; on its own it is factorized unscaled.
+    f.factorize(&an, &a1.vals, U).unwrap();
+    assert!(
+        f.stats().rescaled && !f.stats().abandoned,
+        "{:?}",
+        f.stats()
+    );
+    let mut g = Factor::new(&an);
+    g.factorize(&an, &a1.vals, U).unwrap();
+    assert!(!g.stats().rescaled, "{:?}", g.stats());
+}
+
 #[test]
 fn input_errors() {
     // Column below the diagonal.
