@@ -151,6 +151,15 @@ impl Rows {
         Self::new(catalogue.len())
     }
 
+    /// An empty history of rows of `width` signals with room for `rows` rows (one allocation
+    /// when the number of rows is known beforehand; more rows still fit, by growth).
+    pub fn with_capacity(width: usize, rows: usize) -> Self {
+        Self {
+            width,
+            values: Vec::with_capacity(width.saturating_mul(rows)),
+        }
+    }
+
     /// Signals per row.
     pub fn width(&self) -> usize {
         self.width

@@ -1717,6 +1717,47 @@ struct Separation<const N: usize> {
     loads: Vec<(String, f64)>,
 }
 
+/// Most rows reserved up front from [`expected_rows`] (a longer run grows its rows).
+const MAX_RESERVED_ROWS: usize = 1 << 16;
+
+/// The number of output rows a flight from `t0` through `phases` is expected to write, for
+/// reserving the rows at once (no growth of the history while flying): that of the earliest
+/// mission-time end event (`time_s`) of the phases, else of the sum over the phases of their
+/// earliest phase-time end event when every phase has one; 0 (nothing reserved) otherwise.
+/// Only a capacity hint: events that end the flight earlier or later change no result.
+fn expected_rows(phases: &[Phase], t0: f64, h_out: f64) -> usize {
+    let earliest = |phase: &Phase, signal: EventSignal| {
+        phase
+            .ends
+            .iter()
+            .filter(|e| e.signal == signal)
+            .map(|e| e.threshold)
+            .reduce(f64::min)
+    };
+    let t_end = phases
+        .iter()
+        .filter_map(|p| earliest(p, EventSignal::Time))
+        .reduce(f64::min)
+        .or_else(|| {
+            phases
+                .iter()
+                .map(|p| earliest(p, EventSignal::PhaseTime))
+                .sum::<Option<f64>>()
+                .map(|d| t0 + d)
+        });
+    match t_end {
+        Some(t_end) if h_out > 0.0 && t_end.is_finite() && t_end > t0 => {
+            let n = ((t_end - t0) / h_out).ceil() + 2.0;
+            if n < MAX_RESERVED_ROWS as f64 {
+                n as usize
+            } else {
+                MAX_RESERVED_ROWS
+            }
+        }
+        _ => 0,
+    }
+}
+
 fn run_model<const N: usize, M>(
     mission: &Mission,
     phases: &[Phase],
@@ -1730,7 +1771,7 @@ where
     M: Model<N>,
 {
     let (cat, sig) = catalogue(mission);
-    let mut rows = Rows::for_catalogue(&cat);
+    let mut rows = Rows::with_capacity(cat.len(), expected_rows(phases, t0, mission.output_step_s));
     let mut events = Vec::new();
     let mut separations = Vec::new();
     let mut x = x0;
