@@ -1353,14 +1353,7 @@ impl SixDof {
         x: &SVector<S, 14>,
         controls: &Controls<S>,
     ) -> Result<(SVector<S, 14>, Evaluation<S>), DynamicsError> {
-        let steered;
-        let controls = if controls.hold == AttitudeHold::Surfaces {
-            steered = self.surface_hold_controls(t, x, controls)?;
-            &steered
-        } else {
-            controls
-        };
-        self.evaluate_impl::<S, true>(t, x, controls, OutputNeeds::ALL)
+        self.evaluate_outputs(t, x, controls, OutputNeeds::ALL)
     }
 
     /// As [`SixDof::evaluate`] (bitwise the same derivative), with of the output groups only
