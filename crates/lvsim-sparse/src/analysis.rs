@@ -324,7 +324,11 @@ fn amd_order(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<Vec<usize>, 
     let mut ap = Vec::with_capacity(n + 1);
     let mut ai = Vec::new();
     ap.push(0usize);
-    for a in &mut adj {
+    for (i, a) in adj.iter_mut().enumerate() {
+        // The diagonal too: AMD ignores it (the same ordering), and with at least n entries
+        // the `amd` crate's debug assertion `nz - n` cannot underflow (it panicked in debug
+        // builds on patterns with fewer off-diagonal entries than rows).
+        a.push(i);
         a.sort_unstable();
         a.dedup();
         ai.extend_from_slice(a);
