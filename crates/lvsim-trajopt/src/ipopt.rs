@@ -355,6 +355,8 @@ pub struct Solution {
     pub solve_time: Duration,
     /// First error (or caught panic) raised by an NLP callback, if any.
     pub eval_error: Option<EvalError>,
+    /// Work of lvsim's KKT solver in this solve (all zero with `linear_solver = "mumps"`).
+    pub kkt: crate::linsolve::LinsolveStats,
 }
 
 impl Solution {
@@ -632,9 +634,11 @@ pub fn solve<P: Nlp>(
         mult_x_l: &mut mult_x_l,
         mult_x_u: &mut mult_x_u,
     };
+    let kkt_before = crate::linsolve::stats();
     let start = Instant::now();
     let code = raw.solve(&mut data, outputs);
     let solve_time = start.elapsed();
+    let kkt = crate::linsolve::stats().since(&kkt_before);
     let (eval_error, iterations) = data.finish();
     drop(raw);
 
@@ -653,6 +657,7 @@ pub fn solve<P: Nlp>(
         iterations,
         solve_time,
         eval_error,
+        kkt,
     })
 }
 

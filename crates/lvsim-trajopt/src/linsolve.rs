@@ -65,7 +65,36 @@ thread_local! {
 /// lvsim used with MUMPS on all its problems.
 pub const DEFAULT_PIVOT_TOL: f64 = 1e-6;
 
-/// The counters of the calling thread.
+impl LinsolveStats {
+    /// The counts added since `earlier` (an earlier reading of the same thread's counters).
+    #[must_use]
+    pub fn since(&self, earlier: &Self) -> Self {
+        Self {
+            analyses: self.analyses - earlier.analyses,
+            factorizations: self.factorizations - earlier.factorizations,
+            singular: self.singular - earlier.singular,
+            solves: self.solves - earlier.solves,
+            delayed_pivots: self.delayed_pivots - earlier.delayed_pivots,
+            two_by_two_pivots: self.two_by_two_pivots - earlier.two_by_two_pivots,
+        }
+    }
+    /// The sum of two sets of counts.
+    #[must_use]
+    pub fn plus(&self, other: &Self) -> Self {
+        Self {
+            analyses: self.analyses + other.analyses,
+            factorizations: self.factorizations + other.factorizations,
+            singular: self.singular + other.singular,
+            solves: self.solves + other.solves,
+            delayed_pivots: self.delayed_pivots + other.delayed_pivots,
+            two_by_two_pivots: self.two_by_two_pivots + other.two_by_two_pivots,
+        }
+    }
+}
+
+/// The counters of the calling thread (the thread IPOPT ran on: inside
+/// [`crate::solve::optimize`] with parallel evaluation, a thread of its pool; per solve, see
+/// [`crate::ipopt::Solution::kkt`]).
 pub fn stats() -> LinsolveStats {
     STATS.with(Cell::get)
 }

@@ -12,7 +12,7 @@
 //! # tol = 1e-8, max_iter = 3000              # IPOPT
 //! # sparsity = "dense"                       # per-point derivative blocks: dense | tape
 //! # linear_solver = "lvsim"                  # IPOPT's KKT solver: lvsim | mumps
-//! # parallel = false                         # evaluate the points on rayon's pool
+//! # parallel = true                          # evaluate the points on 2+ threads
 //! # objective_scale = 1.0                    # default: |objective at the guess|
 //! # max_radius_m = 1.3e7, max_speed_m_s = 2e4  # box on the ECEF position / NED velocity states
 //!
@@ -1382,7 +1382,7 @@ pub fn load_problem(path: &Path) -> Result<OcpCase, Issues> {
             ..IpoptOptions::default()
         },
         structure,
-        parallel: spec.problem.parallel.unwrap_or(false),
+        parallel: spec.problem.parallel.unwrap_or(true),
     };
     let problem = Problem {
         name: spec.problem.name.clone(),

@@ -40,12 +40,14 @@ pub struct OptimizeOptions {
     pub ipopt: IpoptOptions,
     /// Derivative structure of the NLP (see the module doc, "Structure fallback").
     pub structure: Sparsity,
-    /// Evaluate the collocation points in parallel on rayon's global pool (default `false`).
-    /// On the 2-core benchmark machine the serial evaluation is faster at every benchmark
-    /// size: best of 5, three rounds, serial ÷ parallel total time — Delta III HS 20 0.21 ÷
-    /// 0.22–0.28 s, shuttle HS 100 0.24 ÷ 0.29–0.38 s, HS 400 0.98–1.02 ÷ 1.08–1.26 s (the
-    /// hand-over to the pool at every callback costs ~11,000 context switches per Delta III
-    /// solve, and IPOPT's linear algebra between the callbacks is serial anyway).
+    /// Evaluate the collocation points in parallel (default `true`), on a thread pool of the
+    /// solve's own that IPOPT runs in (see `evaluation_pool`; `RAYON_NUM_THREADS` sets its
+    /// size). Serial when `false`, on one CPU, or when `optimize` is called from a rayon
+    /// worker (a study already parallel over cases). On the 2-core benchmark machine
+    /// (shuttle HS 100 / 200 / 400, Delta III ECI HS 20; best of 10, three rounds) the solve
+    /// takes 0.103–0.120 / 0.185–0.191 / 0.404–0.423 / 0.082–0.086 s parallel against
+    /// 0.129–0.131 / 0.236–0.251 / 0.516–0.520 / 0.098–0.115 s serial. The results are the
+    /// same either way: each point is evaluated by one thread, and the assembly is serial.
     pub parallel: bool,
 }
 
@@ -65,7 +67,7 @@ impl Default for OptimizeOptions {
                 ..IpoptOptions::default()
             },
             structure: Sparsity::Dense,
-            parallel: false,
+            parallel: true,
         }
     }
 }
@@ -79,6 +81,9 @@ pub enum OptimizeError {
     /// IPOPT rejected the problem or an option.
     #[error("IPOPT: {0}")]
     Ipopt(#[from] IpoptError),
+    /// The threads for parallel evaluation could not be started.
+    #[error("could not start the evaluation threads (set parallel = false to run serially): {0}")]
+    Threads(String),
 }
 
 /// One solve on one mesh.
@@ -106,6 +111,8 @@ pub struct MeshPass {
     /// [`TranscriptionError::StructureChanged`] message that ended the run with the tape's
     /// structure, with its iterations (`None`: no fallback).
     pub structure_fallback: Option<String>,
+    /// Work of lvsim's KKT solver in the pass (all solves of it; zero with MUMPS).
+    pub kkt: crate::linsolve::LinsolveStats,
 }
 
 /// A violated constraint at the returned point.
@@ -181,7 +188,33 @@ impl OptimizationResult {
 }
 
 /// Observer of solver iterations: (mesh pass, iteration).
-pub type Progress<'a> = &'a mut dyn FnMut(usize, &IterationInfo);
+pub type Progress<'a> = &'a mut (dyn FnMut(usize, &IterationInfo) + Send);
+
+/// The thread pool the solves run in when the points are evaluated in parallel: `None`
+/// when serial — asked for, one thread only (`RAYON_NUM_THREADS=1` or one CPU), or called
+/// from inside a rayon pool already (a study parallel over cases, whose threads are busy).
+///
+/// A pool of its own for each [`optimize`] call, and the whole IPOPT solve runs on one of its
+/// threads: the callbacks' parallel loops then start on the calling worker, which works on
+/// its share and takes back what the other threads have not stolen (a `join` inside the
+/// pool), instead of handing every callback over from a thread outside the pool and sleeping
+/// until it is done. On the 2-core benchmark machine that is what makes parallel evaluation
+/// pay: shuttle HS 100 / 200 / 400 solve 0.129 / 0.243 / 0.518 s serial against 0.103 /
+/// 0.185 / 0.404 s (best of 10, three rounds), where handing over from outside the pool gave
+/// 0.122–0.136 / 0.216–0.245 s. Private, because a worker waiting in a `join` runs other jobs
+/// of its pool: in the global pool that could be another caller's whole solve, nested inside
+/// this one's callback on the same thread (IPOPT and the KKT solver's per-thread settings
+/// are not re-entrant).
+fn evaluation_pool(parallel: bool) -> Result<Option<rayon::ThreadPool>, OptimizeError> {
+    if !parallel || rayon::current_thread_index().is_some() {
+        return Ok(None);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("lvsim-trajopt-{i}"))
+        .build()
+        .map_err(|e| OptimizeError::Threads(e.to_string()))?;
+    Ok((pool.current_num_threads() > 1).then_some(pool))
+}
 
 /// Solves `problem`, refining the mesh as asked. `progress` sees every IPOPT iteration with
 /// the pass number.
@@ -206,11 +239,13 @@ pub fn optimize(
     let mut parameter_guess: Option<Vec<f64>> = None;
     let mut passes = Vec::new();
     let mut ipopt = options.ipopt.clone();
+    let pool = evaluation_pool(options.parallel)?;
     loop {
         let pass = passes.len();
         let mut structure = options.structure;
         let mut structure_fallback: Option<String> = None;
         let (mut setup_s, mut solve_s, mut aborted_iterations) = (0.0, 0.0, 0);
+        let mut kkt = crate::linsolve::LinsolveStats::default();
         let (mut tr, sol) = loop {
             let t0 = Instant::now();
             let mut tr = Transcription::with_structure(
@@ -223,18 +258,26 @@ pub fn optimize(
             )?;
             if let Some(p) = progress.as_deref_mut() {
                 // Forward iterations to the caller with the pass number.
-                let p: &mut dyn FnMut(usize, &IterationInfo) = p;
-                let cb: Box<dyn FnMut(&IterationInfo) -> bool + '_> = Box::new(move |info| {
-                    p(pass, info);
-                    true
-                });
+                let p: &mut (dyn FnMut(usize, &IterationInfo) + Send) = p;
+                let cb: Box<dyn FnMut(&IterationInfo) -> bool + Send + '_> =
+                    Box::new(move |info| {
+                        p(pass, info);
+                        true
+                    });
                 tr.on_iteration = Some(cb);
             }
-            tr.parallel = options.parallel;
             setup_s += t0.elapsed().as_secs_f64();
-            let sol = solve(&mut tr, &ipopt, None)?;
+            tr.parallel = pool.is_some();
+            let sol = match &pool {
+                Some(pool) => {
+                    let tr = &mut tr;
+                    pool.install(|| solve(tr, &ipopt, None))?
+                }
+                None => solve(&mut tr, &ipopt, None)?,
+            };
             tr.on_iteration = None;
             solve_s += sol.solve_time.as_secs_f64();
+            kkt = kkt.plus(&sol.kkt);
             match tr.structure_error() {
                 Some(e) if structure != Sparsity::Dense => {
                     // The tape's structure missed a branch: solve again, densely.
@@ -287,6 +330,7 @@ pub fn optimize(
             solve_s,
             structure,
             structure_fallback,
+            kkt,
         });
         let success = sol.status.is_success();
         let mut new_meshes = Vec::with_capacity(np);

@@ -387,7 +387,7 @@ impl PhaseLayout {
 }
 
 /// Observer of solver iterations; `false` stops the solver.
-pub type IterationHook<'p> = Box<dyn FnMut(&IterationInfo) -> bool + 'p>;
+pub type IterationHook<'p> = Box<dyn FnMut(&IterationInfo) -> bool + Send + 'p>;
 
 /// Relative tolerance (of the largest fixed value) within which a linkage between fixed
 /// variables counts as satisfied: round-off of the sums that computed the fixed values
@@ -437,8 +437,9 @@ pub struct Transcription<'p> {
     hbuf: Vec<Vec<f64>>,
     /// Observer of solver iterations.
     pub on_iteration: Option<IterationHook<'p>>,
-    /// Evaluate the collocation points on rayon's thread pool (default `false`: on the calling
-    /// thread; see [`crate::solve::OptimizeOptions::parallel`]).
+    /// Evaluate the collocation points on the current rayon pool (default `false`: on the
+    /// calling thread; [`crate::solve::optimize`] sets it and runs the solve inside a pool of
+    /// its own, see [`crate::solve::OptimizeOptions::parallel`]).
     pub parallel: bool,
     /// Number of model evaluations per kind (values, Jacobians, Hessians), for benchmarks.
     pub evaluations: [usize; 3],

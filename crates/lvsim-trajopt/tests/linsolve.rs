@@ -39,9 +39,8 @@ fn solve_with(
 #[test]
 fn val_shuttle_same_optimum_as_with_mumps() {
     let case = load("betts-shuttle-crossrange.toml");
-    linsolve::reset_stats();
     let ours = solve_with(&case, "lvsim", 50);
-    let st = linsolve::stats();
+    let st = ours.passes[0].kkt;
     let mumps = solve_with(&case, "mumps", 50);
     assert!(ours.status.is_success() && mumps.status.is_success());
     let (a, b) = (-ours.objective, -mumps.objective);
@@ -56,7 +55,7 @@ fn val_shuttle_same_optimum_as_with_mumps() {
     assert_eq!(st.analyses, 1);
     assert!(st.factorizations > ours.iterations(), "{st:?}");
     assert!(st.solves >= st.factorizations - st.singular, "{st:?}");
-    assert_eq!(linsolve::stats(), st);
+    assert_eq!(mumps.passes[0].kkt, linsolve::LinsolveStats::default());
 }
 
 #[test]
