@@ -56,12 +56,13 @@ impl Analysis {
         }
         let perm0 = amd_order(n, row_ptr, cols)?;
         // Elimination tree of the AMD order, postordered, composed into the final order.
-        let (rows0, _) = permuted_lower(n, &inverse(&perm0), row_ptr, cols);
+        let rows0 = permuted_lower(n, &inverse(&perm0), row_ptr, cols, false);
         let parent0 = etree(n, &rows0);
         let post = postorder(&parent0);
         let perm: Vec<usize> = post.iter().map(|&k| perm0[k]).collect();
         let iperm = inverse(&perm);
-        let (rows, colsl) = permuted_lower(n, &iperm, row_ptr, cols);
+        let rows = permuted_lower(n, &iperm, row_ptr, cols, false);
+        let colsl = permuted_lower(n, &iperm, row_ptr, cols, true);
         let parent = etree(n, &rows);
         let cc = col_counts(n, &rows, &parent);
         let sn_first = supernodes(n, &parent, &cc);
@@ -107,8 +108,8 @@ impl Analysis {
             for x in &mut mark[f..l] {
                 *x = s;
             }
-            for col in &colsl[f..l] {
-                for &r in col {
+            for c in f..l {
+                for &r in colsl.row(c) {
                     if mark[r] != s {
                         mark[r] = s;
                         st_idx.push(r);
@@ -312,28 +313,21 @@ fn amd_order(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<Vec<usize>, 
     if n == 0 {
         return Ok(Vec::new());
     }
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for i in 0..n {
-        for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
-            if c != i {
-                adj[i].push(c);
-                adj[c].push(i);
+    // The diagonal too: AMD ignores it (the same ordering), and with at least n entries
+    // the `amd` crate's debug assertion `nz - n` cannot underflow (it panicked in debug
+    // builds on patterns with fewer off-diagonal entries than rows).
+    let adj = Csr::build(n, |f| {
+        for i in 0..n {
+            f(i, i);
+            for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
+                if c != i {
+                    f(i, c);
+                    f(c, i);
+                }
             }
         }
-    }
-    let mut ap = Vec::with_capacity(n + 1);
-    let mut ai = Vec::new();
-    ap.push(0usize);
-    for (i, a) in adj.iter_mut().enumerate() {
-        // The diagonal too: AMD ignores it (the same ordering), and with at least n entries
-        // the `amd` crate's debug assertion `nz - n` cannot underflow (it panicked in debug
-        // builds on patterns with fewer off-diagonal entries than rows).
-        a.push(i);
-        a.sort_unstable();
-        a.dedup();
-        ai.extend_from_slice(a);
-        ap.push(ai.len());
-    }
+    });
+    let (ap, ai) = (adj.ptr, adj.idx);
     let control = amd::Control::default();
     let (p, _, _) = amd::order::<usize>(n, &ap, &ai, &control)
         .map_err(|s| LdlError::Ordering(format!("{s:?}")))?;
@@ -346,38 +340,84 @@ fn amd_order(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<Vec<usize>, 
     Ok(p)
 }
 
-/// Permuted lower-triangle pattern without the diagonal: `rows[k]` = sorted columns `c < k`
-/// of row `k`; `cols[c]` = sorted rows `r > c` of column `c`.
+/// A sparsity pattern in compressed rows: row `i` is `idx[ptr[i]..ptr[i + 1]]`.
+struct Csr {
+    ptr: Vec<usize>,
+    idx: Vec<usize>,
+}
+
+impl Csr {
+    fn rows(&self) -> usize {
+        self.ptr.len() - 1
+    }
+    fn row(&self, i: usize) -> &[usize] {
+        &self.idx[self.ptr[i]..self.ptr[i + 1]]
+    }
+    /// The pattern of the `(row, column)` pairs `each` produces (it is called twice: to
+    /// count, then to fill), rows sorted and without duplicates. Two flat arrays instead of
+    /// a vector per row: the analysis was dominated by the allocator (a quarter of its
+    /// instructions in `Vec` growth on the 2,808-row shuttle KKT matrix).
+    fn build(n: usize, each: impl Fn(&mut dyn FnMut(usize, usize))) -> Csr {
+        let mut start = vec![0usize; n + 1];
+        each(&mut |r, _| start[r + 1] += 1);
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut idx = vec![0usize; start[n]];
+        let mut pos = start.clone();
+        each(&mut |r, c| {
+            idx[pos[r]] = c;
+            pos[r] += 1;
+        });
+        let mut ptr = vec![0usize; n + 1];
+        let mut out = 0;
+        for r in 0..n {
+            let seg = &mut idx[start[r]..start[r + 1]];
+            seg.sort_unstable();
+            let mut last = NONE;
+            for t in start[r]..start[r + 1] {
+                let v = idx[t];
+                if v != last {
+                    idx[out] = v;
+                    out += 1;
+                    last = v;
+                }
+            }
+            ptr[r + 1] = out;
+        }
+        idx.truncate(out);
+        Csr { ptr, idx }
+    }
+}
+
+/// Permuted lower-triangle pattern without the diagonal: by rows (`by_column = false`: row
+/// `k` = sorted columns `c < k`) or by columns (column `c` = sorted rows `r > c`).
 fn permuted_lower(
     n: usize,
     iperm: &[usize],
     row_ptr: &[usize],
     cols: &[usize],
-) -> (Vec<Vec<usize>>, Vec<Vec<usize>>) {
-    let mut rows: Vec<Vec<usize>> = vec![Vec::new(); n];
-    let mut colsl: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for i in 0..n {
-        for &j in &cols[row_ptr[i]..row_ptr[i + 1]] {
-            if i != j {
-                let (a, b) = (iperm[i], iperm[j]);
-                let (r, c) = if a > b { (a, b) } else { (b, a) };
-                rows[r].push(c);
-                colsl[c].push(r);
+    by_column: bool,
+) -> Csr {
+    Csr::build(n, |f| {
+        for i in 0..n {
+            for &j in &cols[row_ptr[i]..row_ptr[i + 1]] {
+                if i != j {
+                    let (a, b) = (iperm[i], iperm[j]);
+                    let (r, c) = if a > b { (a, b) } else { (b, a) };
+                    if by_column { f(c, r) } else { f(r, c) }
+                }
             }
         }
-    }
-    for v in rows.iter_mut().chain(colsl.iter_mut()) {
-        v.sort_unstable();
-        v.dedup();
-    }
-    (rows, colsl)
+    })
 }
 
 /// Elimination tree (Liu's algorithm with path compression).
-fn etree(n: usize, rows: &[Vec<usize>]) -> Vec<usize> {
+fn etree(n: usize, rows: &Csr) -> Vec<usize> {
     let mut parent = vec![NONE; n];
     let mut anc = vec![NONE; n];
-    for (k, row) in rows.iter().enumerate() {
+    for k in 0..rows.rows() {
+        let row = rows.row(k);
         for &r in row {
             let mut i = r;
             while i != NONE && i < k {
@@ -427,10 +467,11 @@ fn postorder(parent: &[usize]) -> Vec<usize> {
 }
 
 /// Column counts of `L` (diagonal included) from the row subtrees.
-fn col_counts(n: usize, rows: &[Vec<usize>], parent: &[usize]) -> Vec<usize> {
+fn col_counts(n: usize, rows: &Csr, parent: &[usize]) -> Vec<usize> {
     let mut mark = vec![NONE; n];
     let mut cnt = vec![1usize; n];
-    for (k, row) in rows.iter().enumerate() {
+    for k in 0..rows.rows() {
+        let row = rows.row(k);
         mark[k] = k;
         for &r in row {
             let mut j = r;
@@ -531,9 +572,11 @@ mod tests {
     fn tridiagonal_is_one_chain() {
         // Tridiagonal 5x5: etree is a chain, column counts 2,2,2,2,1.
         let n = 5;
-        let rows: Vec<Vec<usize>> = (0..n)
-            .map(|k| if k == 0 { vec![] } else { vec![k - 1] })
-            .collect();
+        let rows = Csr::build(n, |f| {
+            for k in 1..n {
+                f(k, k - 1);
+            }
+        });
         let parent = etree(n, &rows);
         assert_eq!(parent, vec![1, 2, 3, 4, NONE]);
         assert_eq!(col_counts(n, &rows, &parent), vec![2, 2, 2, 2, 1]);
