@@ -43,6 +43,10 @@ pub struct Analysis {
     pub(crate) var_ent: Vec<u32>,
     /// Permuted (row, column) of each input entry, in input order (for the scaling).
     pub(crate) ent_rc: Vec<(u32, u32)>,
+    /// Two independent groups of subtrees for a parallel factorization: supernodes
+    /// `[0, r[0])` and `[r[0], r[1])` (one task), `[r[1], r[2])` (the other), then
+    /// `[r[2], ns)` after both (see [`best_split`]). `None`: no balanced split.
+    pub(crate) split: Option<[usize; 3]>,
 }
 
 impl Analysis {
@@ -54,17 +58,29 @@ impl Analysis {
         if n >= u32::MAX as usize || cols.len() >= u32::MAX as usize {
             return Err(LdlError::TooLarge { n });
         }
-        let perm0 = amd_order(n, row_ptr, cols)?;
-        // Elimination tree of the AMD order, postordered, composed into the final order.
-        let rows0 = permuted_lower(n, &inverse(&perm0), row_ptr, cols, false);
-        let parent0 = etree(n, &rows0);
-        let post = postorder(&parent0);
-        let perm: Vec<usize> = post.iter().map(|&k| perm0[k]).collect();
-        let iperm = inverse(&perm);
-        let rows = permuted_lower(n, &iperm, row_ptr, cols, false);
-        let colsl = permuted_lower(n, &iperm, row_ptr, cols, true);
-        let parent = etree(n, &rows);
-        let cc = col_counts(n, &rows, &parent);
+        let amd = Ordered::new(n, row_ptr, cols, amd_order(n, row_ptr, cols)?);
+        let amd_work = amd.work();
+        let chosen = match split_order(n, row_ptr, cols, &amd) {
+            Some(p) => {
+                let alt = Ordered::new(n, row_ptr, cols, p);
+                let w = alt.work();
+                let sub = subtree_work(&alt.parent, &column_work(&alt.cc));
+                let bal = best_split(&alt.parent, &sub).map_or(0.0, |b| b.balance);
+                if w <= SPLIT_MAX_WORK * amd_work && bal >= SPLIT_MIN_BALANCE {
+                    alt
+                } else {
+                    amd
+                }
+            }
+            None => amd,
+        };
+        let Ordered {
+            perm,
+            iperm,
+            colsl,
+            parent,
+            cc,
+        } = chosen;
         let sn_first = supernodes(n, &parent, &cc);
         let nsuper = sn_first.len() - 1;
         let mut sn_of = vec![0usize; n];
@@ -208,9 +224,21 @@ impl Analysis {
                 am_pos.push(((c - sn_first[s]) * nfs + pos[r]) as u32);
             }
         }
+        let sn_work: Vec<f64> = (0..nsuper)
+            .map(|s| {
+                let k = (sn_first[s + 1] - sn_first[s]) as f64;
+                let nf = (st_ptr[s + 1] - st_ptr[s]) as f64;
+                k * nf * nf
+            })
+            .collect();
+        let sn_sub = subtree_work(&sn_parent, &sn_work);
+        let split = best_split(&sn_parent, &sn_sub)
+            .filter(|b| b.balance >= SPLIT_MIN_BALANCE)
+            .map(|b| b.ranges);
         Ok(Analysis {
             n,
             nnz: cols.len(),
+            split,
             perm,
             sn_first,
             sn_parent,
@@ -250,6 +278,13 @@ impl Analysis {
         self.st_ptr[s + 1] - self.st_ptr[s]
     }
 
+    /// The split of the supernodal tree for a two-thread factorization: supernodes
+    /// `[0, r[1])` and `[r[1], r[2])` are two independent tasks, the rest (`[r[2], ..)`)
+    /// follows them; `None` when no split balances.
+    pub fn split(&self) -> Option<[usize; 3]> {
+        self.split
+    }
+
     /// Number of supernodes (fronts).
     pub fn supernodes(&self) -> usize {
         self.sn_first.len() - 1
@@ -266,6 +301,233 @@ impl Analysis {
             })
             .sum()
     }
+}
+
+/// A split ordering is kept when its work estimate (`Σ cc²` over the columns) is at most
+/// this multiple of AMD's: the parallel factorization then still gains on two threads.
+const SPLIT_MAX_WORK: f64 = 1.15;
+/// Smallest share of the total work the lighter of the two parallel groups must carry for
+/// the split to be used (below it the second thread idles most of the time).
+const SPLIT_MIN_BALANCE: f64 = 0.3;
+
+/// An elimination order with its postordered elimination tree (the order is composed with
+/// the postorder of its tree) and column counts.
+struct Ordered {
+    perm: Vec<usize>,
+    iperm: Vec<usize>,
+    colsl: Csr,
+    parent: Vec<usize>,
+    cc: Vec<usize>,
+}
+
+impl Ordered {
+    fn new(n: usize, row_ptr: &[usize], cols: &[usize], perm0: Vec<usize>) -> Self {
+        let rows0 = permuted_lower(n, &inverse(&perm0), row_ptr, cols, false);
+        let parent0 = etree(n, &rows0);
+        let post = postorder(&parent0);
+        let perm: Vec<usize> = post.iter().map(|&k| perm0[k]).collect();
+        let iperm = inverse(&perm);
+        let rows = permuted_lower(n, &iperm, row_ptr, cols, false);
+        let colsl = permuted_lower(n, &iperm, row_ptr, cols, true);
+        let parent = etree(n, &rows);
+        let cc = col_counts(n, &rows, &parent);
+        Self {
+            perm,
+            iperm,
+            colsl,
+            parent,
+            cc,
+        }
+    }
+    /// Work estimate of the factorization: `Σ cc²`.
+    fn work(&self) -> f64 {
+        column_work(&self.cc).iter().sum()
+    }
+}
+
+fn column_work(cc: &[usize]) -> Vec<f64> {
+    cc.iter().map(|&c| (c * c) as f64).collect()
+}
+
+/// Work of each node's subtree (nodes in postorder: children before parents).
+fn subtree_work(parent: &[usize], work: &[f64]) -> Vec<f64> {
+    let mut sub = work.to_vec();
+    for v in 0..parent.len() {
+        if parent[v] != NONE {
+            sub[parent[v]] += sub[v];
+        }
+    }
+    sub
+}
+
+/// A two-way split of a postordered forest (see [`Analysis::split`]).
+#[derive(Clone, Copy, Debug)]
+struct Split {
+    ranges: [usize; 3],
+    /// The lighter group's share of the total work.
+    balance: f64,
+}
+
+/// The split of a postordered tree into two groups of sibling subtrees that can be
+/// eliminated independently: from the heaviest root, descend into the heaviest child while
+/// it carries more than 65 % of its parent's subtree (a chain); at the node `T` reached,
+/// divide its children, in order, where the two groups' work is most even.
+fn best_split(parent: &[usize], sub: &[f64]) -> Option<Split> {
+    let nn = parent.len();
+    if nn < 3 {
+        return None;
+    }
+    let mut first: Vec<usize> = (0..nn).collect();
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); nn];
+    for v in 0..nn {
+        if parent[v] != NONE {
+            let p = parent[v];
+            first[p] = first[p].min(first[v]);
+            children[p].push(v);
+        }
+    }
+    let total: f64 = (0..nn).filter(|&v| parent[v] == NONE).map(|v| sub[v]).sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let mut t = (0..nn)
+        .filter(|&v| parent[v] == NONE)
+        .max_by(|&a, &b| sub[a].total_cmp(&sub[b]))?;
+    loop {
+        let heavy = children[t]
+            .iter()
+            .copied()
+            .max_by(|&a, &b| sub[a].total_cmp(&sub[b]));
+        match heavy {
+            Some(c) if sub[c] > 0.65 * sub[t] => t = c,
+            _ => break,
+        }
+    }
+    let ch = &children[t];
+    if ch.len() < 2 {
+        return None;
+    }
+    let all: f64 = ch.iter().map(|&c| sub[c]).sum();
+    let mut acc = 0.0;
+    let mut best: Option<(usize, f64)> = None;
+    for (j, &c) in ch.iter().enumerate().take(ch.len() - 1) {
+        acc += sub[c];
+        let lighter = acc.min(all - acc);
+        if best.is_none_or(|(_, b)| lighter > b) {
+            best = Some((j, lighter));
+        }
+    }
+    let (j, lighter) = best?;
+    Some(Split {
+        ranges: [first[ch[0]], first[ch[j + 1]], t],
+        balance: lighter / total,
+    })
+}
+
+/// A nested-dissection step on AMD's order, for a two-thread factorization. AMD orders the
+/// KKT matrices of collocation problems as one chain along the time grid (each front's
+/// only large child is the previous one), which leaves no independent subtrees. This cuts
+/// the chain: `E` = the subtree of the column whose subtree carries closest to half the
+/// work, `S` = its boundary (the neighbours of `E` outside it: the structure of that
+/// column of `L`), `F` = the rest. The new order is `E` (in AMD's order, so its fronts are
+/// AMD's), then `F` ([`f_order`]), then `S`: the trees of `E` and `F` are independent and
+/// meet at the fronts of `S` (George's nested dissection, one level, on AMD's elimination
+/// chain). `None` when there is no useful cut.
+fn split_order(n: usize, row_ptr: &[usize], cols: &[usize], amd: &Ordered) -> Option<Vec<usize>> {
+    if n < 64 {
+        return None;
+    }
+    let sub = subtree_work(&amd.parent, &column_work(&amd.cc));
+    let total: f64 = (0..n)
+        .filter(|&v| amd.parent[v] == NONE)
+        .map(|v| sub[v])
+        .sum();
+    let (mut jstar, mut gap) = (NONE, f64::INFINITY);
+    for (v, &w) in sub.iter().enumerate() {
+        let g = (w - 0.5 * total).abs();
+        if g < gap {
+            (jstar, gap) = (v, g);
+        }
+    }
+    if jstar == NONE || gap > 0.2 * total {
+        return None;
+    }
+    let mut first: Vec<usize> = (0..n).collect();
+    for v in 0..n {
+        if amd.parent[v] != NONE {
+            let p = amd.parent[v];
+            first[p] = first[p].min(first[v]);
+        }
+    }
+    let e_range = first[jstar]..jstar + 1;
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 0..n {
+        for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
+            if c != i {
+                adj[i].push(c);
+                adj[c].push(i);
+            }
+        }
+    }
+    // 0: F, 1: E, 2: S.
+    let mut class = vec![0u8; n];
+    for k in e_range.clone() {
+        class[amd.perm[k]] = 1;
+    }
+    for k in e_range.clone() {
+        for &w in &adj[amd.perm[k]] {
+            if class[w] == 0 {
+                class[w] = 2;
+            }
+        }
+    }
+    let s_count = class.iter().filter(|&&c| c == 2).count();
+    let f_count = class.iter().filter(|&&c| c == 0).count();
+    if s_count == 0 || f_count < 2 * s_count {
+        return None;
+    }
+    let mut perm = Vec::with_capacity(n);
+    perm.extend(e_range.map(|k| amd.perm[k]));
+    perm.extend(f_order(amd, &class, &adj));
+    perm.extend(amd.perm.iter().copied().filter(|&v| class[v] == 2));
+    Some(perm)
+}
+
+/// The order of `F` in [`split_order`]: by decreasing breadth-first distance from `S`
+/// (through `F`, not through dense rows), AMD's order within a distance. AMD itself, run on
+/// `F` alone or on `F ∪ S`, starts next to `S` (its vertices there have lost neighbours), so
+/// that every front of `F` carries the rows of `S` (1.9× the work on the shuttle KKT
+/// matrices); AMD's order reversed puts each time node's coupling variables before its
+/// local ones (1.5×). Sweeping from the far end towards `S` by distance, locally in AMD's
+/// order, gives AMD's work (within 0.1 % on the KKT matrices of `tests/data`).
+fn f_order(amd: &Ordered, class: &[u8], adj: &[Vec<usize>]) -> Vec<usize> {
+    let n = amd.perm.len();
+    // BFS distance from S within F.
+    let mut dist = vec![usize::MAX; n];
+    let mut queue = std::collections::VecDeque::new();
+    for v in 0..n {
+        if class[v] == 2 {
+            dist[v] = 0;
+            queue.push_back(v);
+        }
+    }
+    // Dense rows (AMD's rule: degree above 10 √n) would put everything at distance 1.
+    let dense = ((10.0 * (n as f64).sqrt()) as usize).max(16);
+    while let Some(v) = queue.pop_front() {
+        if adj[v].len() > dense {
+            continue;
+        }
+        for &w in &adj[v] {
+            if class[w] == 0 && dist[w] == usize::MAX {
+                dist[w] = dist[v] + 1;
+                queue.push_back(w);
+            }
+        }
+    }
+    let mut f: Vec<usize> = (0..n).filter(|&v| class[v] == 0).collect();
+    // Unreached vertices (another component) first: they are independent of S.
+    f.sort_by_key(|&v| (std::cmp::Reverse(dist[v]), amd.iperm[v]));
+    f
 }
 
 fn validate(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<(), LdlError> {
@@ -566,6 +828,36 @@ mod tests {
         assert_eq!(postorder(&parent), vec![0, 1, 2, 3]);
         let parent = vec![NONE, 0, 1];
         assert_eq!(postorder(&parent), vec![2, 1, 0]);
+    }
+
+    /// The split ordering on real IPOPT KKT matrices (shuttle HS 20, first and 50th
+    /// factorization): AMD's work (`Σ cc²`) to 1 % — measured 0.3 % less — and halves
+    /// balanced to within 10 % (measured 49.1 % for the lighter one).
+    #[test]
+    fn split_order_keeps_amd_work_and_balances() {
+        const WORK_TOL: f64 = 1.01;
+        const MIN_BALANCE: f64 = 0.45;
+        for name in ["kkt-n568-1.txt", "kkt-n568-50.txt"] {
+            let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+            let a =
+                crate::generate::parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let (n, rp, cols) = (a.n, &a.row_ptr, &a.cols);
+            let amd = Ordered::new(n, rp, cols, amd_order(n, rp, cols).unwrap());
+            let alt = Ordered::new(n, rp, cols, split_order(n, rp, cols, &amd).unwrap());
+            assert!(
+                alt.work() <= WORK_TOL * amd.work(),
+                "{name}: {} vs {}",
+                alt.work(),
+                amd.work()
+            );
+            let sub = subtree_work(&alt.parent, &column_work(&alt.cc));
+            let b = best_split(&alt.parent, &sub).unwrap();
+            assert!(b.balance >= MIN_BALANCE, "{name}: {b:?}");
+            // A permutation.
+            let mut seen = alt.perm.clone();
+            seen.sort_unstable();
+            assert!(seen.iter().enumerate().all(|(i, &v)| i == v), "{name}");
+        }
     }
 
     #[test]

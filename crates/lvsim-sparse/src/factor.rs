@@ -33,17 +33,23 @@ enum Pivot {
     Two(usize, usize),
 }
 
-/// Numeric factor of a matrix with the pattern of an [`Analysis`], with its workspace
-/// (kept across factorizations, so that repeated factorizations do not allocate once the
-/// buffers have grown to their size).
-#[derive(Clone, Debug)]
-pub struct Factor {
-    // Result of the last factorization, per front.
-    fr_nf: Vec<usize>,
-    fr_ne: Vec<usize>,
-    fr_idx_off: Vec<usize>,
-    fr_l_off: Vec<usize>,
-    fr_piv_off: Vec<usize>,
+/// Where one supernode's factor is stored.
+#[derive(Clone, Copy, Debug, Default)]
+struct FrontRec {
+    /// Front order and number of eliminated variables.
+    nf: usize,
+    ne: usize,
+    /// Offsets of its indices, `L` columns and pivots in its store.
+    idx_off: usize,
+    l_off: usize,
+    piv_off: usize,
+    /// Which of [`Factor::stores`].
+    store: u8,
+}
+
+/// The factors of a sequence of fronts.
+#[derive(Clone, Debug, Default)]
+struct Store {
     fr_idx: Vec<usize>,
     l_val: Vec<f64>,
     /// Per eliminated variable (in elimination order): kind and `D⁻¹` entries
@@ -51,7 +57,21 @@ pub struct Factor {
     piv_kind: Vec<u8>,
     dinv_a: Vec<f64>,
     dinv_b: Vec<f64>,
-    // Workspace.
+}
+
+impl Store {
+    fn clear(&mut self) {
+        self.fr_idx.clear();
+        self.l_val.clear();
+        self.piv_kind.clear();
+        self.dinv_a.clear();
+        self.dinv_b.clear();
+    }
+}
+
+/// Workspace of one elimination task (kept across factorizations).
+#[derive(Clone, Debug, Default)]
+struct Work {
     front: Vec<f64>,
     fidx: Vec<usize>,
     map: Vec<usize>,
@@ -70,6 +90,45 @@ pub struct Factor {
     /// contribution-block stack.
     gdiag: Vec<f64>,
     cb_g: Vec<f64>,
+}
+
+impl Work {
+    fn clear(&mut self) {
+        self.cb_stack.clear();
+        self.cb_idx.clear();
+        self.cb_val.clear();
+        self.cb_g.clear();
+    }
+    /// Moves `other`'s contribution blocks on top of this stack (in their order).
+    fn append_stack(&mut self, other: &mut Work) {
+        let (io, vo) = (self.cb_idx.len(), self.cb_val.len());
+        for cb in other.cb_stack.drain(..) {
+            self.cb_stack.push(Cb {
+                idx_off: cb.idx_off + io,
+                val_off: cb.val_off + vo,
+                ..cb
+            });
+        }
+        self.cb_idx.append(&mut other.cb_idx);
+        self.cb_g.append(&mut other.cb_g);
+        self.cb_val.append(&mut other.cb_val);
+    }
+}
+
+/// Numeric factor of a matrix with the pattern of an [`Analysis`], with its workspace
+/// (kept across factorizations, so that repeated factorizations do not allocate once the
+/// buffers have grown to their size).
+#[derive(Clone, Debug)]
+pub struct Factor {
+    /// Per supernode: where its factor is (the last factorization).
+    fronts: Vec<FrontRec>,
+    /// Factor storage of the two tasks of a split analysis (only the first without a split).
+    stores: [Store; 2],
+    /// Their workspaces.
+    works: [Work; 2],
+    /// Factorize the two halves of a split analysis on two threads (see
+    /// [`Factor::set_parallel`]).
+    parallel: bool,
     /// Symmetric scaling `s` (per permuted variable): the factor is of `S K S`.
     scale: Vec<f64>,
     rowmax: Vec<f64>,
@@ -95,27 +154,10 @@ impl Factor {
         let ns = analysis.supernodes();
         let n = analysis.n;
         Factor {
-            fr_nf: Vec::with_capacity(ns),
-            fr_ne: Vec::with_capacity(ns),
-            fr_idx_off: Vec::with_capacity(ns),
-            fr_l_off: Vec::with_capacity(ns),
-            fr_piv_off: Vec::with_capacity(ns),
-            fr_idx: Vec::new(),
-            l_val: Vec::new(),
-            piv_kind: Vec::with_capacity(n),
-            dinv_a: Vec::with_capacity(n),
-            dinv_b: Vec::with_capacity(n),
-            front: Vec::new(),
-            fidx: Vec::new(),
-            map: Vec::new(),
-            cb_stack: Vec::new(),
-            cb_idx: Vec::new(),
-            cb_val: Vec::new(),
-            d_diag: Vec::new(),
-            d_sub: Vec::new(),
-            ubuf: Vec::new(),
-            gdiag: Vec::new(),
-            cb_g: Vec::new(),
+            fronts: Vec::with_capacity(ns),
+            stores: [Store::default(), Store::default()],
+            works: [Work::default(), Work::default()],
+            parallel: true,
             scale: Vec::new(),
             rowmax: Vec::new(),
             sval: Vec::new(),
@@ -140,6 +182,15 @@ impl Factor {
     /// automatic choice described at [`Factor::factorize`] (the default).
     pub fn set_scaling_sweeps(&mut self, sweeps: Option<usize>) {
         self.scaling_sweeps = sweeps;
+    }
+
+    /// Whether the two halves of a split analysis ([`Analysis::split`]) are factorized on two
+    /// threads (default `true`): with `rayon::join`, when called from a thread of a rayon
+    /// pool (otherwise one after the other, on the calling thread). The factor is the same
+    /// either way, bit for bit: the halves are independent and each is eliminated by one
+    /// thread in the same order.
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
     }
 
     /// Statistics of the last factorization.
@@ -272,231 +323,133 @@ impl Factor {
         };
         let u = pivot_tol;
 
-        self.fr_nf.clear();
-        self.fr_ne.clear();
-        self.fr_idx_off.clear();
-        self.fr_l_off.clear();
-        self.fr_piv_off.clear();
-        self.fr_idx.clear();
-        self.l_val.clear();
-        self.piv_kind.clear();
-        self.dinv_a.clear();
-        self.dinv_b.clear();
-        self.cb_stack.clear();
-        self.cb_idx.clear();
-        self.cb_val.clear();
-        self.cb_g.clear();
         let mut stats = Stats::default();
         let mut inertia = Inertia::default();
-
         let ns = analysis.supernodes();
         stats.fronts = ns;
-        for s in 0..ns {
-            let f0 = analysis.sn_first[s];
-            let k = analysis.sn_first[s + 1] - f0;
-            let st = &analysis.st_idx[analysis.st_ptr[s]..analysis.st_ptr[s + 1]];
-            let m = st.len() - k;
-            let (c0, c1) = (analysis.ch_ptr[s], analysis.ch_ptr[s + 1]);
-            let nch = c1 - c0;
-            let first_cb = self.cb_stack.len() - nch;
-            let d: usize = self.cb_stack[first_cb..].iter().map(|c| c.delayed).sum();
-            let p = k + d;
-            let nf = p + m;
-            stats.max_front = stats.max_front.max(nf);
-
-            // Front indices: own columns, delayed, static rows below.
-            self.fidx.clear();
-            self.fidx.extend_from_slice(&st[..k]);
-            self.fidx.resize(p, NONE);
-            self.fidx.extend_from_slice(&st[k..]);
-
-            let front = &mut self.front;
-            if front.len() < nf * nf {
-                front.resize(nf * nf, 0.0);
-            }
-            // Zero what is read: the fully summed columns, the lower triangle of the rest.
-            for j in 0..nf {
-                let from = if j < p { 0 } else { j };
-                front[j * nf + from..(j + 1) * nf].fill(0.0);
-            }
-            // Original entries.
-            let (a0, a1) = (analysis.am_ptr[s], analysis.am_ptr[s + 1]);
-            let am = analysis.am_val[a0..a1].iter().zip(&analysis.am_pos[a0..a1]);
-            if d == 0 {
-                for (&e, &pos) in am {
-                    front[pos as usize] += values[e as usize];
+        self.fronts.clear();
+        self.fronts.resize(ns, FrontRec::default());
+        for st in &mut self.stores {
+            st.clear();
+        }
+        for w in &mut self.works {
+            w.clear();
+        }
+        let ok = match analysis.split {
+            None => run_fronts(
+                analysis,
+                0..ns,
+                values,
+                &zero,
+                u,
+                &mut self.stores[0],
+                0,
+                &mut self.works[0],
+                &mut self.fronts,
+                &mut stats,
+                &mut inertia,
+                abort_delays,
+            ),
+            Some([_, r1, r2]) => {
+                let (ra, rest) = self.fronts.split_at_mut(r1);
+                let (rb, rc) = rest.split_at_mut(r2 - r1);
+                let [st0, st1] = &mut self.stores;
+                let [w0, w1] = &mut self.works;
+                let (mut stats_b, mut inertia_b) = (Stats::default(), Inertia::default());
+                let zr = &zero;
+                macro_rules! task {
+                    ($range:expr, $sto:expr, $id:expr, $w:expr, $recs:expr, $stats:expr, $inertia:expr) => {
+                        run_fronts(
+                            analysis,
+                            $range,
+                            values,
+                            zr,
+                            u,
+                            $sto,
+                            $id,
+                            $w,
+                            $recs,
+                            $stats,
+                            $inertia,
+                            abort_delays,
+                        )
+                    };
                 }
-            } else {
-                let nfs = k + m;
-                for (&e, &pos) in am {
-                    let (lc, lr) = (pos as usize / nfs, pos as usize % nfs);
-                    let r = if lr < k { lr } else { lr + d };
-                    front[lc * nf + r] += values[e as usize];
-                }
-            }
-            // Gross diagonals: the assembled original diagonal of the own columns.
-            self.gdiag.clear();
-            self.gdiag.resize(nf, 0.0);
-            for t in 0..k {
-                self.gdiag[t] = front[t * nf + t].abs();
-            }
-            // Children's contribution blocks.
-            let mut dslot = k;
-            for (ci, &child) in analysis.ch_idx[c0..c1].iter().enumerate() {
-                let cb = self.cb_stack[first_cb + ci];
-                let rel = &analysis.rel_idx[analysis.rel_ptr[child]..analysis.rel_ptr[child + 1]];
-                self.map.clear();
-                for t in 0..cb.delayed {
-                    self.fidx[dslot + t] = self.cb_idx[cb.idx_off + t];
-                    self.map.push(dslot + t);
-                }
-                dslot += cb.delayed;
-                self.map
-                    .extend(rel.iter().map(|&r| if r < k { r } else { r + d }));
-                for (&pt, &g) in self
-                    .map
-                    .iter()
-                    .zip(&self.cb_g[cb.idx_off..cb.idx_off + cb.size])
-                {
-                    self.gdiag[pt] = self.gdiag[pt].max(g);
-                }
-                let vals = &self.cb_val[cb.val_off..];
-                let mut off = 0;
-                if cb.delayed == 0 {
-                    // The map is increasing: the lower triangle maps to the lower triangle.
-                    for tj in 0..cb.size {
-                        let col = &mut front[self.map[tj] * nf..];
-                        let len = cb.size - tj;
-                        for (&pi, &v) in self.map[tj..].iter().zip(&vals[off..off + len]) {
-                            col[pi] += v;
-                        }
-                        off += len;
-                    }
+                let (ok_a, ok_b) = if self.parallel && rayon::current_thread_index().is_some() {
+                    rayon::join(
+                        || {
+                            task!(
+                                0..r1,
+                                &mut *st0,
+                                0,
+                                &mut *w0,
+                                &mut *ra,
+                                &mut stats,
+                                &mut inertia
+                            )
+                        },
+                        || {
+                            task!(
+                                r1..r2,
+                                &mut *st1,
+                                1,
+                                &mut *w1,
+                                &mut *rb,
+                                &mut stats_b,
+                                &mut inertia_b
+                            )
+                        },
+                    )
                 } else {
-                    for tj in 0..cb.size {
-                        let pj = self.map[tj];
-                        let len = cb.size - tj;
-                        for (&pi, &v) in self.map[tj..].iter().zip(&vals[off..off + len]) {
-                            let (hi, lo) = if pi >= pj { (pi, pj) } else { (pj, pi) };
-                            front[lo * nf + hi] += v;
-                        }
-                        off += len;
-                    }
-                }
-            }
-            if nch > 0 {
-                let cb = self.cb_stack[first_cb];
-                self.cb_idx.truncate(cb.idx_off);
-                self.cb_g.truncate(cb.idx_off);
-                self.cb_val.truncate(cb.val_off);
-                self.cb_stack.truncate(first_cb);
-            }
-            // Fully summed block: mirror the lower triangle.
-            for j in 0..p {
-                for i in j + 1..p {
-                    front[i * nf + j] = front[j * nf + i];
-                }
-            }
-
-            // Eliminate.
-            self.d_diag.clear();
-            self.d_sub.clear();
-            self.ubuf.clear();
-            let is_root = analysis.sn_parent[s] == NONE;
-            let mut fs = FrontState {
-                a: front,
-                nf,
-                p,
-                fidx: &mut self.fidx,
-                kinds: &mut self.piv_kind,
-                d_diag: &mut self.d_diag,
-                d_sub: &mut self.d_sub,
-                ubuf: &mut self.ubuf,
-                gdiag: &mut self.gdiag,
-                zero: &zero,
-                stats: &mut stats,
-            };
-            let mut q = fs.eliminate(0, u);
-            if is_root {
-                while q < p {
-                    q = fs.forced(q);
-                    q = fs.eliminate(q, u);
-                }
-            }
-            let e = q;
-            fs.stats.delayed += p - e;
-            // Contribution block update: lower triangle of A[p.., p..] -= L D Lᵀ.
-            schur_update(front, nf, p, e, &self.ubuf, &mut self.gdiag, &mut stats);
-
-            // Store L and the pivots.
-            self.fr_nf.push(nf);
-            self.fr_ne.push(e);
-            self.fr_idx_off.push(self.fr_idx.len());
-            self.fr_l_off.push(self.l_val.len());
-            self.fr_piv_off.push(self.dinv_a.len());
-            self.fr_idx.extend_from_slice(&self.fidx);
-            self.l_val.extend_from_slice(&front[..e * nf]);
-            stats.factor_nnz += e * nf - e * (e + 1) / 2 + e;
-            let kinds_start = self.piv_kind.len() - e;
-            let mut t = 0;
-            while t < e {
-                match self.piv_kind[kinds_start + t] {
-                    K_ONE => {
-                        let dv = self.d_diag[t];
-                        self.dinv_a.push(1.0 / dv);
-                        self.dinv_b.push(0.0);
-                        if dv > 0.0 {
-                            inertia.positive += 1;
-                        } else {
-                            inertia.negative += 1;
-                        }
-                        t += 1;
-                    }
-                    K_TWO_A => {
-                        let (a, b, c) = (self.d_diag[t], self.d_sub[t], self.d_diag[t + 1]);
-                        let det = a * c - b * b;
-                        self.dinv_a.push(c / det);
-                        self.dinv_b.push(-b / det);
-                        self.dinv_a.push(a / det);
-                        self.dinv_b.push(0.0);
-                        if det < 0.0 {
-                            inertia.positive += 1;
-                            inertia.negative += 1;
-                        } else if a + c > 0.0 {
-                            inertia.positive += 2;
-                        } else {
-                            inertia.negative += 2;
-                        }
-                        t += 2;
-                    }
-                    _ => {
-                        self.dinv_a.push(0.0);
-                        self.dinv_b.push(0.0);
-                        inertia.zero += 1;
-                        t += 1;
-                    }
-                }
-            }
-            // Push the contribution block.
-            if nf > e {
-                let size = nf - e;
-                let cb = Cb {
-                    size,
-                    delayed: p - e,
-                    idx_off: self.cb_idx.len(),
-                    val_off: self.cb_val.len(),
+                    (
+                        task!(
+                            0..r1,
+                            &mut *st0,
+                            0,
+                            &mut *w0,
+                            &mut *ra,
+                            &mut stats,
+                            &mut inertia
+                        ),
+                        task!(
+                            r1..r2,
+                            &mut *st1,
+                            1,
+                            &mut *w1,
+                            &mut *rb,
+                            &mut stats_b,
+                            &mut inertia_b
+                        ),
+                    )
                 };
-                self.cb_idx.extend_from_slice(&self.fidx[e..]);
-                self.cb_g.extend_from_slice(&self.gdiag[e..nf]);
-                for j in e..nf {
-                    self.cb_val
-                        .extend_from_slice(&front[j * nf + j..(j + 1) * nf]);
+                stats.add(&stats_b);
+                inertia.positive += inertia_b.positive;
+                inertia.negative += inertia_b.negative;
+                inertia.zero += inertia_b.zero;
+                let within = abort_delays.is_none_or(|lim| stats.delayed <= lim);
+                if ok_a && ok_b && within {
+                    w0.append_stack(w1);
+                    run_fronts(
+                        analysis,
+                        r2..ns,
+                        values,
+                        &zero,
+                        u,
+                        st0,
+                        0,
+                        w0,
+                        rc,
+                        &mut stats,
+                        &mut inertia,
+                        abort_delays,
+                    )
+                } else {
+                    false
                 }
-                self.cb_stack.push(cb);
             }
-            if abort_delays.is_some_and(|lim| stats.delayed > lim) {
-                return Ok(None);
-            }
+        };
+        if !ok {
+            return Ok(None);
         }
         stats.zero_pivots = inertia.zero;
         self.stats = stats;
@@ -527,15 +480,17 @@ impl Factor {
         for ((x, &pk), &sc) in self.x.iter_mut().zip(&analysis.perm).zip(&self.scale) {
             *x = b[pk] * sc;
         }
-        let nfr = self.fr_nf.len();
+        let nfr = self.fronts.len();
         // Forward substitution and diagonal.
         for f in 0..nfr {
-            let (nf, e) = (self.fr_nf[f], self.fr_ne[f]);
+            let r = self.fronts[f];
+            let (nf, e) = (r.nf, r.ne);
             if e == 0 {
                 continue;
             }
-            let idx = &self.fr_idx[self.fr_idx_off[f]..self.fr_idx_off[f] + nf];
-            let l = &self.l_val[self.fr_l_off[f]..self.fr_l_off[f] + e * nf];
+            let st = &self.stores[usize::from(r.store)];
+            let idx = &st.fr_idx[r.idx_off..r.idx_off + nf];
+            let l = &st.l_val[r.l_off..r.l_off + e * nf];
             self.xl.clear();
             self.xl.extend(idx.iter().map(|&g| self.x[g]));
             let xl = &mut self.xl;
@@ -548,21 +503,17 @@ impl Factor {
                     }
                 }
             }
-            let po = self.fr_piv_off[f];
+            let po = r.piv_off;
             let mut q = 0;
             while q < e {
-                if self.piv_kind[po + q] == K_TWO_A {
+                if st.piv_kind[po + q] == K_TWO_A {
                     let (x0, x1) = (xl[q], xl[q + 1]);
-                    let (a, b2, c) = (
-                        self.dinv_a[po + q],
-                        self.dinv_b[po + q],
-                        self.dinv_a[po + q + 1],
-                    );
+                    let (a, b2, c) = (st.dinv_a[po + q], st.dinv_b[po + q], st.dinv_a[po + q + 1]);
                     xl[q] = a * x0 + b2 * x1;
                     xl[q + 1] = b2 * x0 + c * x1;
                     q += 2;
                 } else {
-                    xl[q] *= self.dinv_a[po + q];
+                    xl[q] *= st.dinv_a[po + q];
                     q += 1;
                 }
             }
@@ -572,12 +523,14 @@ impl Factor {
         }
         // Backward substitution.
         for f in (0..nfr).rev() {
-            let (nf, e) = (self.fr_nf[f], self.fr_ne[f]);
+            let r = self.fronts[f];
+            let (nf, e) = (r.nf, r.ne);
             if e == 0 {
                 continue;
             }
-            let idx = &self.fr_idx[self.fr_idx_off[f]..self.fr_idx_off[f] + nf];
-            let l = &self.l_val[self.fr_l_off[f]..self.fr_l_off[f] + e * nf];
+            let st = &self.stores[usize::from(r.store)];
+            let idx = &st.fr_idx[r.idx_off..r.idx_off + nf];
+            let l = &st.l_val[r.l_off..r.l_off + e * nf];
             self.xl.clear();
             self.xl.extend(idx.iter().map(|&g| self.x[g]));
             let xl = &mut self.xl;
@@ -1034,4 +987,231 @@ fn schur_update(
     }
     let m = m as u64;
     stats.flops += (e as u64) * m * (m + 1);
+}
+
+/// Eliminates the supernodes of `range` in order (a postordered range whose children's
+/// contribution blocks are on `w`'s stack, or inside the range), storing their factors in
+/// `sto` and their records in `recs` (indexed from `range.start`). Returns `false` when more
+/// than `abort_delays` columns were delayed in this range (the attempt is abandoned).
+#[allow(clippy::too_many_arguments)]
+fn run_fronts(
+    analysis: &Analysis,
+    range: std::ops::Range<usize>,
+    values: &[f64],
+    zero: &ZeroTest<'_>,
+    u: f64,
+    sto: &mut Store,
+    store_id: u8,
+    w: &mut Work,
+    recs: &mut [FrontRec],
+    stats: &mut Stats,
+    inertia: &mut Inertia,
+    abort_delays: Option<usize>,
+) -> bool {
+    for s in range.clone() {
+        let f0 = analysis.sn_first[s];
+        let k = analysis.sn_first[s + 1] - f0;
+        let st = &analysis.st_idx[analysis.st_ptr[s]..analysis.st_ptr[s + 1]];
+        let m = st.len() - k;
+        let (c0, c1) = (analysis.ch_ptr[s], analysis.ch_ptr[s + 1]);
+        let nch = c1 - c0;
+        let first_cb = w.cb_stack.len() - nch;
+        let d: usize = w.cb_stack[first_cb..].iter().map(|c| c.delayed).sum();
+        let p = k + d;
+        let nf = p + m;
+        stats.max_front = stats.max_front.max(nf);
+
+        // Front indices: own columns, delayed, static rows below.
+        w.fidx.clear();
+        w.fidx.extend_from_slice(&st[..k]);
+        w.fidx.resize(p, NONE);
+        w.fidx.extend_from_slice(&st[k..]);
+
+        let front = &mut w.front;
+        if front.len() < nf * nf {
+            front.resize(nf * nf, 0.0);
+        }
+        // Zero what is read: the fully summed columns, the lower triangle of the rest.
+        for j in 0..nf {
+            let from = if j < p { 0 } else { j };
+            front[j * nf + from..(j + 1) * nf].fill(0.0);
+        }
+        // Original entries.
+        let (a0, a1) = (analysis.am_ptr[s], analysis.am_ptr[s + 1]);
+        let am = analysis.am_val[a0..a1].iter().zip(&analysis.am_pos[a0..a1]);
+        if d == 0 {
+            for (&e, &pos) in am {
+                front[pos as usize] += values[e as usize];
+            }
+        } else {
+            let nfs = k + m;
+            for (&e, &pos) in am {
+                let (lc, lr) = (pos as usize / nfs, pos as usize % nfs);
+                let r = if lr < k { lr } else { lr + d };
+                front[lc * nf + r] += values[e as usize];
+            }
+        }
+        // Gross diagonals: the assembled original diagonal of the own columns.
+        w.gdiag.clear();
+        w.gdiag.resize(nf, 0.0);
+        for t in 0..k {
+            w.gdiag[t] = front[t * nf + t].abs();
+        }
+        // Children's contribution blocks.
+        let mut dslot = k;
+        for (ci, &child) in analysis.ch_idx[c0..c1].iter().enumerate() {
+            let cb = w.cb_stack[first_cb + ci];
+            let rel = &analysis.rel_idx[analysis.rel_ptr[child]..analysis.rel_ptr[child + 1]];
+            w.map.clear();
+            for t in 0..cb.delayed {
+                w.fidx[dslot + t] = w.cb_idx[cb.idx_off + t];
+                w.map.push(dslot + t);
+            }
+            dslot += cb.delayed;
+            w.map
+                .extend(rel.iter().map(|&r| if r < k { r } else { r + d }));
+            for (&pt, &g) in w.map.iter().zip(&w.cb_g[cb.idx_off..cb.idx_off + cb.size]) {
+                w.gdiag[pt] = w.gdiag[pt].max(g);
+            }
+            let vals = &w.cb_val[cb.val_off..];
+            let mut off = 0;
+            if cb.delayed == 0 {
+                // The map is increasing: the lower triangle maps to the lower triangle.
+                for tj in 0..cb.size {
+                    let col = &mut front[w.map[tj] * nf..];
+                    let len = cb.size - tj;
+                    for (&pi, &v) in w.map[tj..].iter().zip(&vals[off..off + len]) {
+                        col[pi] += v;
+                    }
+                    off += len;
+                }
+            } else {
+                for tj in 0..cb.size {
+                    let pj = w.map[tj];
+                    let len = cb.size - tj;
+                    for (&pi, &v) in w.map[tj..].iter().zip(&vals[off..off + len]) {
+                        let (hi, lo) = if pi >= pj { (pi, pj) } else { (pj, pi) };
+                        front[lo * nf + hi] += v;
+                    }
+                    off += len;
+                }
+            }
+        }
+        if nch > 0 {
+            let cb = w.cb_stack[first_cb];
+            w.cb_idx.truncate(cb.idx_off);
+            w.cb_g.truncate(cb.idx_off);
+            w.cb_val.truncate(cb.val_off);
+            w.cb_stack.truncate(first_cb);
+        }
+        // Fully summed block: mirror the lower triangle.
+        for j in 0..p {
+            for i in j + 1..p {
+                front[i * nf + j] = front[j * nf + i];
+            }
+        }
+
+        // Eliminate.
+        w.d_diag.clear();
+        w.d_sub.clear();
+        w.ubuf.clear();
+        let is_root = analysis.sn_parent[s] == NONE;
+        let mut fs = FrontState {
+            a: front,
+            nf,
+            p,
+            fidx: &mut w.fidx,
+            kinds: &mut sto.piv_kind,
+            d_diag: &mut w.d_diag,
+            d_sub: &mut w.d_sub,
+            ubuf: &mut w.ubuf,
+            gdiag: &mut w.gdiag,
+            zero,
+            stats: &mut *stats,
+        };
+        let mut q = fs.eliminate(0, u);
+        if is_root {
+            while q < p {
+                q = fs.forced(q);
+                q = fs.eliminate(q, u);
+            }
+        }
+        let e = q;
+        fs.stats.delayed += p - e;
+        // Contribution block update: lower triangle of A[p.., p..] -= L D Lᵀ.
+        schur_update(front, nf, p, e, &w.ubuf, &mut w.gdiag, stats);
+
+        // Store L and the pivots.
+        recs[s - range.start] = FrontRec {
+            nf,
+            ne: e,
+            idx_off: sto.fr_idx.len(),
+            l_off: sto.l_val.len(),
+            piv_off: sto.dinv_a.len(),
+            store: store_id,
+        };
+        sto.fr_idx.extend_from_slice(&w.fidx);
+        sto.l_val.extend_from_slice(&front[..e * nf]);
+        stats.factor_nnz += e * nf - e * (e + 1) / 2 + e;
+        let kinds_start = sto.piv_kind.len() - e;
+        let mut t = 0;
+        while t < e {
+            match sto.piv_kind[kinds_start + t] {
+                K_ONE => {
+                    let dv = w.d_diag[t];
+                    sto.dinv_a.push(1.0 / dv);
+                    sto.dinv_b.push(0.0);
+                    if dv > 0.0 {
+                        inertia.positive += 1;
+                    } else {
+                        inertia.negative += 1;
+                    }
+                    t += 1;
+                }
+                K_TWO_A => {
+                    let (a, b, c) = (w.d_diag[t], w.d_sub[t], w.d_diag[t + 1]);
+                    let det = a * c - b * b;
+                    sto.dinv_a.push(c / det);
+                    sto.dinv_b.push(-b / det);
+                    sto.dinv_a.push(a / det);
+                    sto.dinv_b.push(0.0);
+                    if det < 0.0 {
+                        inertia.positive += 1;
+                        inertia.negative += 1;
+                    } else if a + c > 0.0 {
+                        inertia.positive += 2;
+                    } else {
+                        inertia.negative += 2;
+                    }
+                    t += 2;
+                }
+                _ => {
+                    sto.dinv_a.push(0.0);
+                    sto.dinv_b.push(0.0);
+                    inertia.zero += 1;
+                    t += 1;
+                }
+            }
+        }
+        // Push the contribution block.
+        if nf > e {
+            let size = nf - e;
+            let cb = Cb {
+                size,
+                delayed: p - e,
+                idx_off: w.cb_idx.len(),
+                val_off: w.cb_val.len(),
+            };
+            w.cb_idx.extend_from_slice(&w.fidx[e..]);
+            w.cb_g.extend_from_slice(&w.gdiag[e..nf]);
+            for j in e..nf {
+                w.cb_val.extend_from_slice(&front[j * nf + j..(j + 1) * nf]);
+            }
+            w.cb_stack.push(cb);
+        }
+        if abort_delays.is_some_and(|lim| stats.delayed > lim) {
+            return false;
+        }
+    }
+    true
 }

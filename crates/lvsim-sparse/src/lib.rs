@@ -18,6 +18,15 @@
 //!   of `K + Kᵀ`, from the `amd` crate (a safe-Rust port of SuiteSparse AMD whose only
 //!   dependency is `num-traits`; writing AMD again would gain nothing). The elimination tree
 //!   (Liu's algorithm) is then postordered.
+//! * **Two-way split** (for two threads): AMD orders a collocation KKT matrix as one chain
+//!   along the time grid. One step of nested dissection (George 1973) on that chain cuts it
+//!   where half the work is done: the first half keeps AMD's order, the boundary `S` of that
+//!   half goes last, and the second half is swept from its far end towards `S` (decreasing
+//!   breadth-first distance from `S`, AMD's order within a distance). The two halves are
+//!   then independent subtrees: [`Factor`] eliminates them on two threads (`rayon::join`)
+//!   when called from a rayon pool, with the same result bit for bit as serially. On the
+//!   KKT matrices tried the split keeps AMD's work (to 0.1 %) and balances to 49–50 %; it is
+//!   kept only when its work is within 15 % of AMD's and the lighter half has ≥ 30 %.
 //! * **Supernodes**: fundamental supernodes, then relaxed amalgamation with CHOLMOD's default
 //!   rules (merge a child into its parent when the merged front has at most 4 columns, or at
 //!   most 16 with < 80 % explicit zeros, 48 with < 10 %, or any size with < 5 %).
@@ -120,6 +129,19 @@ pub struct Stats {
     pub rescaled: bool,
     /// An unscaled attempt was abandoned (delays cascaded) before the scaled factorization.
     pub abandoned: bool,
+}
+
+impl Stats {
+    /// Adds the counts of `other` (a disjoint set of fronts) to these.
+    pub(crate) fn add(&mut self, other: &Stats) {
+        self.delayed += other.delayed;
+        self.two_by_two += other.two_by_two;
+        self.forced_pivots += other.forced_pivots;
+        self.zero_pivots += other.zero_pivots;
+        self.factor_nnz += other.factor_nnz;
+        self.flops += other.flops;
+        self.max_front = self.max_front.max(other.max_front);
+    }
 }
 
 /// Errors of the analysis, factorization and solve.

@@ -540,3 +540,59 @@ proptest! {
         }
     }
 }
+
+/// The two-way split of the elimination chain (`Analysis::split`): found on the IPOPT KKT
+/// matrices and the collocation generator; factorizing the two halves on two threads (in a
+/// rayon pool) gives the same factor, bit for bit, as one after the other, with the dense
+/// reference's inertia and a backward error at rounding level.
+#[test]
+fn val_parallel_halves_same_factor_as_serial() {
+    let mut mats = Vec::new();
+    for name in ["kkt-n568-1.txt", "kkt-n568-50.txt"] {
+        let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+        mats.push((
+            name.to_owned(),
+            parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap(),
+        ));
+    }
+    mats.push(("collocation 60".to_owned(), collocation_kkt(60, 7)));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for (name, a) in &mats {
+        let an = Analysis::new(a.n, &a.row_ptr, &a.cols).unwrap();
+        let [_, r1, r2] = an.split().unwrap_or_else(|| panic!("{name}: no split"));
+        let ns = an.supernodes();
+        assert!(
+            0 < r1 && r1 < r2 && r2 < ns,
+            "{name}: split {r1} {r2} of {ns}"
+        );
+        let b: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let run = |parallel: bool| {
+            pool.install(|| {
+                let mut f = Factor::new(&an);
+                f.set_parallel(parallel);
+                let inertia = f.factorize(&an, &a.vals, U).unwrap();
+                let mut x = b.clone();
+                f.solve(&an, &mut x).unwrap();
+                (inertia, x, f.stats())
+            })
+        };
+        let (ip, xp, sp) = run(true);
+        let (is, xs, ss) = run(false);
+        assert_eq!(ip, is, "{name}");
+        assert_eq!(xp, xs, "{name}: solution bits");
+        assert_eq!(
+            (sp.flops, sp.delayed, sp.factor_nnz),
+            (ss.flops, ss.delayed, ss.factor_nnz),
+            "{name}"
+        );
+        assert_eq!(
+            ip,
+            dense_inertia(a),
+            "{name}: inertia against the dense eigenvalues"
+        );
+        assert!(backward_error(a, &xp, &b) < RESID_TOL, "{name}");
+    }
+}

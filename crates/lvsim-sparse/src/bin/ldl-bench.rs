@@ -1,6 +1,6 @@
 //! Factorize/solve timing of the multifrontal LDLᵀ on the collocation-like KKT generator.
 //!
-//! `ldl-bench [R] [N...]` or `ldl-bench R --dump FILE...` (KKT dumps `n nnz` + `i j v`
+//! `[LDL_THREADS=k] ldl-bench [R] [N...]` or `ldl-bench R --dump FILE...` (KKT dumps `n nnz` + `i j v`
 //! lines, upper triangle; the reference inertia is not known there, the backward error is
 //! printed):  `R` factorizations and `R` solves (default 50) for each `N`
 //! (default 100 200 400). `LDL_BENCH_SOLVES=S` sets the number of solves apart (e.g. 0 to
@@ -14,6 +14,21 @@ use lvsim_sparse::generate::{UpperCsr, collocation_kkt, parse_triplets};
 use lvsim_sparse::{Analysis, Factor};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // `LDL_THREADS=k`: run inside a rayon pool of k threads (k ≥ 2 factorizes the two
+    // halves of a split analysis in parallel); default: on the main thread, serially.
+    if let Some(k) = std::env::var("LDL_THREADS")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(k).build()?;
+        return pool
+            .install(|| main_inner().map_err(|e| e.to_string()))
+            .map_err(Into::into);
+    }
+    main_inner()
+}
+
+fn main_inner() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let reps: usize = args.first().map(|s| s.parse()).transpose()?.unwrap_or(50);
     if args.get(1).map(String::as_str) == Some("--dump") {
@@ -98,9 +113,10 @@ fn run(label: &str, a: &UpperCsr, reps: usize) -> Result<(), Box<dyn std::error:
             .fold(0.0, f64::max);
         let st = f.stats();
         println!(
-            "{label} n={} nnz={} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} rescaled={} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) backward_err={:.2e} componentwise={:.2e}",
+            "{label} n={} nnz={} split={:?} fronts={} max_front={} analysis={:?} factorize={:?} solve={:?} rescaled={} flops={} L_nnz={} delayed={} 2x2={} forced={} inertia=({},{},{}) backward_err={:.2e} componentwise={:.2e}",
             a.n,
             a.cols.len(),
+            an.split(),
             st.fronts,
             st.max_front,
             t_an,
