@@ -77,10 +77,10 @@ impl Analysis {
         let Ordered {
             perm,
             iperm,
-            colsl,
             parent,
             cc,
         } = chosen;
+        let colsl = permuted_lower(n, &iperm, row_ptr, cols, true);
         let sn_first = supernodes(n, &parent, &cc);
         let nsuper = sn_first.len() - 1;
         let mut sn_of = vec![0usize; n];
@@ -315,7 +315,6 @@ const SPLIT_MIN_BALANCE: f64 = 0.3;
 struct Ordered {
     perm: Vec<usize>,
     iperm: Vec<usize>,
-    colsl: Csr,
     parent: Vec<usize>,
     cc: Vec<usize>,
 }
@@ -328,13 +327,11 @@ impl Ordered {
         let perm: Vec<usize> = post.iter().map(|&k| perm0[k]).collect();
         let iperm = inverse(&perm);
         let rows = permuted_lower(n, &iperm, row_ptr, cols, false);
-        let colsl = permuted_lower(n, &iperm, row_ptr, cols, true);
         let parent = etree(n, &rows);
         let cc = col_counts(n, &rows, &parent);
         Self {
             perm,
             iperm,
-            colsl,
             parent,
             cc,
         }
@@ -460,22 +457,23 @@ fn split_order(n: usize, row_ptr: &[usize], cols: &[usize], amd: &Ordered) -> Op
         }
     }
     let e_range = first[jstar]..jstar + 1;
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for i in 0..n {
-        for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
-            if c != i {
-                adj[i].push(c);
-                adj[c].push(i);
+    let adj = Csr::build(n, |f| {
+        for i in 0..n {
+            for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
+                if c != i {
+                    f(i, c);
+                    f(c, i);
+                }
             }
         }
-    }
+    });
     // 0: F, 1: E, 2: S.
     let mut class = vec![0u8; n];
     for k in e_range.clone() {
         class[amd.perm[k]] = 1;
     }
     for k in e_range.clone() {
-        for &w in &adj[amd.perm[k]] {
+        for &w in adj.row(amd.perm[k]) {
             if class[w] == 0 {
                 class[w] = 2;
             }
@@ -500,7 +498,7 @@ fn split_order(n: usize, row_ptr: &[usize], cols: &[usize], amd: &Ordered) -> Op
 /// matrices); AMD's order reversed puts each time node's coupling variables before its
 /// local ones (1.5×). Sweeping from the far end towards `S` by distance, locally in AMD's
 /// order, gives AMD's work (within 0.1 % on the KKT matrices of `tests/data`).
-fn f_order(amd: &Ordered, class: &[u8], adj: &[Vec<usize>]) -> Vec<usize> {
+fn f_order(amd: &Ordered, class: &[u8], adj: &Csr) -> Vec<usize> {
     let n = amd.perm.len();
     // BFS distance from S within F.
     let mut dist = vec![usize::MAX; n];
@@ -514,10 +512,10 @@ fn f_order(amd: &Ordered, class: &[u8], adj: &[Vec<usize>]) -> Vec<usize> {
     // Dense rows (AMD's rule: degree above 10 √n) would put everything at distance 1.
     let dense = ((10.0 * (n as f64).sqrt()) as usize).max(16);
     while let Some(v) = queue.pop_front() {
-        if adj[v].len() > dense {
+        if adj.row(v).len() > dense {
             continue;
         }
-        for &w in &adj[v] {
+        for &w in adj.row(v) {
             if class[w] == 0 && dist[w] == usize::MAX {
                 dist[w] = dist[v] + 1;
                 queue.push_back(w);
