@@ -141,6 +141,12 @@ pub struct Factor {
     scaled_streak: usize,
     x: Vec<f64>,
     xl: Vec<f64>,
+    /// Solve buffers of the second half of a split analysis: its copy of the solution, the
+    /// vector before the forward pass, its front buffer, and which variables it eliminates.
+    xb: Vec<f64>,
+    x0: Vec<f64>,
+    xl2: Vec<f64>,
+    b_own: Vec<bool>,
     // State.
     factorized: bool,
     inertia: Inertia,
@@ -165,6 +171,10 @@ impl Factor {
             scaled_streak: 0,
             x: vec![0.0; n],
             xl: Vec::new(),
+            xb: Vec::new(),
+            x0: Vec::new(),
+            xl2: Vec::new(),
+            b_own: Vec::new(),
             factorized: false,
             inertia: Inertia::default(),
             stats: Stats::default(),
@@ -451,6 +461,17 @@ impl Factor {
         if !ok {
             return Ok(None);
         }
+        // The variables the second half eliminates (for the split solve).
+        self.b_own.clear();
+        self.b_own.resize(analysis.n, false);
+        if let Some([_, r1, r2]) = analysis.split {
+            for r in &self.fronts[r1..r2] {
+                let st = &self.stores[usize::from(r.store)];
+                for &g in &st.fr_idx[r.idx_off..r.idx_off + r.ne] {
+                    self.b_own[g] = true;
+                }
+            }
+        }
         stats.zero_pivots = inertia.zero;
         self.stats = stats;
         self.inertia = inertia;
@@ -480,71 +501,59 @@ impl Factor {
         for ((x, &pk), &sc) in self.x.iter_mut().zip(&analysis.perm).zip(&self.scale) {
             *x = b[pk] * sc;
         }
-        let nfr = self.fronts.len();
-        // Forward substitution and diagonal.
-        for f in 0..nfr {
-            let r = self.fronts[f];
-            let (nf, e) = (r.nf, r.ne);
-            if e == 0 {
-                continue;
+        let ns = self.fronts.len();
+        let (fronts, stores) = (&self.fronts[..], &self.stores);
+        match analysis.split {
+            None => {
+                forward(fronts, stores, 0..ns, &mut self.x, &mut self.xl);
+                backward(fronts, stores, 0..ns, &mut self.x, &mut self.xl);
             }
-            let st = &self.stores[usize::from(r.store)];
-            let idx = &st.fr_idx[r.idx_off..r.idx_off + nf];
-            let l = &st.l_val[r.l_off..r.l_off + e * nf];
-            self.xl.clear();
-            self.xl.extend(idx.iter().map(|&g| self.x[g]));
-            let xl = &mut self.xl;
-            for q in 0..e {
-                let xq = xl[q];
-                if xq != 0.0 {
-                    let col = &l[q * nf..(q + 1) * nf];
-                    for (xi, &li) in xl[q + 1..].iter_mut().zip(&col[q + 1..]) {
-                        *xi -= li * xq;
+            Some([_, r1, r2]) => {
+                // The halves [0, r1) and [r1, r2) touch disjoint variables, and the second
+                // half's own variables are marked in `b_own`; both add updates to the
+                // separator's: the second half works on a copy `xb` and its updates are
+                // added after (`x += xb − x0` off its own variables) — the same arithmetic
+                // whether the halves run on two threads or one after the other.
+                let par = self.parallel && rayon::current_thread_index().is_some();
+                let (x, xb, x0) = (&mut self.x, &mut self.xb, &mut self.x0);
+                let (xl, xl2) = (&mut self.xl, &mut self.xl2);
+                let own = &self.b_own;
+                x0.clear();
+                x0.extend_from_slice(x);
+                xb.clear();
+                xb.extend_from_slice(x);
+                let fa =
+                    |x: &mut Vec<f64>, xl: &mut Vec<f64>| forward(fronts, stores, 0..r1, x, xl);
+                let fb =
+                    |x: &mut Vec<f64>, xl: &mut Vec<f64>| forward(fronts, stores, r1..r2, x, xl);
+                if par {
+                    rayon::join(|| fa(x, xl), || fb(xb, xl2));
+                } else {
+                    fa(x, xl);
+                    fb(xb, xl2);
+                }
+                for (((xv, &bv), &v0), &o) in x.iter_mut().zip(xb.iter()).zip(x0.iter()).zip(own) {
+                    *xv = if o { bv } else { *xv + (bv - v0) };
+                }
+                forward(fronts, stores, r2..ns, x, xl);
+                backward(fronts, stores, r2..ns, x, xl);
+                xb.clear();
+                xb.extend_from_slice(x);
+                let ba =
+                    |x: &mut Vec<f64>, xl: &mut Vec<f64>| backward(fronts, stores, 0..r1, x, xl);
+                let bb =
+                    |x: &mut Vec<f64>, xl: &mut Vec<f64>| backward(fronts, stores, r1..r2, x, xl);
+                if par {
+                    rayon::join(|| ba(x, xl), || bb(xb, xl2));
+                } else {
+                    ba(x, xl);
+                    bb(xb, xl2);
+                }
+                for ((xv, &bv), &o) in x.iter_mut().zip(xb.iter()).zip(own) {
+                    if o {
+                        *xv = bv;
                     }
                 }
-            }
-            let po = r.piv_off;
-            let mut q = 0;
-            while q < e {
-                if st.piv_kind[po + q] == K_TWO_A {
-                    let (x0, x1) = (xl[q], xl[q + 1]);
-                    let (a, b2, c) = (st.dinv_a[po + q], st.dinv_b[po + q], st.dinv_a[po + q + 1]);
-                    xl[q] = a * x0 + b2 * x1;
-                    xl[q + 1] = b2 * x0 + c * x1;
-                    q += 2;
-                } else {
-                    xl[q] *= st.dinv_a[po + q];
-                    q += 1;
-                }
-            }
-            for (&g, &v) in idx.iter().zip(xl.iter()) {
-                self.x[g] = v;
-            }
-        }
-        // Backward substitution.
-        for f in (0..nfr).rev() {
-            let r = self.fronts[f];
-            let (nf, e) = (r.nf, r.ne);
-            if e == 0 {
-                continue;
-            }
-            let st = &self.stores[usize::from(r.store)];
-            let idx = &st.fr_idx[r.idx_off..r.idx_off + nf];
-            let l = &st.l_val[r.l_off..r.l_off + e * nf];
-            self.xl.clear();
-            self.xl.extend(idx.iter().map(|&g| self.x[g]));
-            let xl = &mut self.xl;
-            for q in (0..e).rev() {
-                let col = &l[q * nf..(q + 1) * nf];
-                let s: f64 = xl[q + 1..]
-                    .iter()
-                    .zip(&col[q + 1..])
-                    .map(|(x, l)| x * l)
-                    .sum();
-                xl[q] -= s;
-            }
-            for (&g, &v) in idx[..e].iter().zip(xl.iter()) {
-                self.x[g] = v;
             }
         }
         for ((x, &pk), &sc) in self.x.iter().zip(&analysis.perm).zip(&self.scale) {
@@ -1214,4 +1223,84 @@ fn run_fronts(
         }
     }
     true
+}
+
+/// Forward substitution and the diagonal solve over the fronts of `range` (in order).
+fn forward(
+    fronts: &[FrontRec],
+    stores: &[Store; 2],
+    range: std::ops::Range<usize>,
+    x: &mut [f64],
+    xl: &mut Vec<f64>,
+) {
+    for r in &fronts[range] {
+        let (nf, e) = (r.nf, r.ne);
+        if e == 0 {
+            continue;
+        }
+        let st = &stores[usize::from(r.store)];
+        let idx = &st.fr_idx[r.idx_off..r.idx_off + nf];
+        let l = &st.l_val[r.l_off..r.l_off + e * nf];
+        xl.clear();
+        xl.extend(idx.iter().map(|&g| x[g]));
+        for q in 0..e {
+            let xq = xl[q];
+            if xq != 0.0 {
+                let col = &l[q * nf..(q + 1) * nf];
+                for (xi, &li) in xl[q + 1..].iter_mut().zip(&col[q + 1..]) {
+                    *xi -= li * xq;
+                }
+            }
+        }
+        let po = r.piv_off;
+        let mut q = 0;
+        while q < e {
+            if st.piv_kind[po + q] == K_TWO_A {
+                let (x0, x1) = (xl[q], xl[q + 1]);
+                let (a, b2, c) = (st.dinv_a[po + q], st.dinv_b[po + q], st.dinv_a[po + q + 1]);
+                xl[q] = a * x0 + b2 * x1;
+                xl[q + 1] = b2 * x0 + c * x1;
+                q += 2;
+            } else {
+                xl[q] *= st.dinv_a[po + q];
+                q += 1;
+            }
+        }
+        for (&g, &v) in idx.iter().zip(xl.iter()) {
+            x[g] = v;
+        }
+    }
+}
+
+/// Backward substitution over the fronts of `range` (in reverse order).
+fn backward(
+    fronts: &[FrontRec],
+    stores: &[Store; 2],
+    range: std::ops::Range<usize>,
+    x: &mut [f64],
+    xl: &mut Vec<f64>,
+) {
+    for r in fronts[range].iter().rev() {
+        let (nf, e) = (r.nf, r.ne);
+        if e == 0 {
+            continue;
+        }
+        let st = &stores[usize::from(r.store)];
+        let idx = &st.fr_idx[r.idx_off..r.idx_off + nf];
+        let l = &st.l_val[r.l_off..r.l_off + e * nf];
+        xl.clear();
+        xl.extend(idx.iter().map(|&g| x[g]));
+        for q in (0..e).rev() {
+            let col = &l[q * nf..(q + 1) * nf];
+            let s: f64 = xl[q + 1..]
+                .iter()
+                .zip(&col[q + 1..])
+                .map(|(x, l)| x * l)
+                .sum();
+            xl[q] -= s;
+        }
+        for (&g, &v) in idx[..e].iter().zip(xl.iter()) {
+            x[g] = v;
+        }
+    }
 }
