@@ -219,6 +219,31 @@ pub trait PointFunctions: Send + Sync {
     /// output depends on and the Hessian entries that can be non-zero, for the branches the
     /// model takes at `z`.
     fn structure(&self, z: &[f64]) -> Result<crate::tape::PointStructure, ModelError>;
+    /// As [`PointFunctions::jacobian_tape`], keeping the recording for
+    /// [`PointFunctions::hessian_from_tape`] at the same `z`.
+    fn jacobian_tape_keep(
+        &self,
+        z: &[f64],
+        out: &mut [f64],
+        jac: &mut [f64],
+        keep: &mut crate::tape::PointTape,
+    ) -> Result<(), ModelError>;
+    /// As [`PointFunctions::hessian_active`] at the `z` the kept `tape` was recorded at
+    /// (the sweeps only). `z` is passed for the error report.
+    #[allow(clippy::too_many_arguments)]
+    fn hessian_from_tape(
+        &self,
+        tape: &crate::tape::PointTape,
+        active: InputMask,
+        z: &[f64],
+        duration: f64,
+        w_f: &[f64],
+        w_l: f64,
+        w_p: &[f64],
+        phi_t: &mut f64,
+        grad_phi_t: &mut [f64],
+        hess: &mut [f64],
+    ) -> Result<(), ModelError>;
     /// As [`PointFunctions::hessian`], seeding only the inputs in `active` (see the module
     /// doc): the rows and columns of `hess` and the entries of `grad_phi_t` of the other
     /// inputs are set to zero. Exact (equal to [`PointFunctions::hessian`]) when the excluded
@@ -445,6 +470,39 @@ impl<M: PhaseModel> PointFunctions for M {
     }
     fn structure(&self, z: &[f64]) -> Result<crate::tape::PointStructure, ModelError> {
         crate::tape::structure(self, z)
+    }
+    fn jacobian_tape_keep(
+        &self,
+        z: &[f64],
+        out: &mut [f64],
+        jac: &mut [f64],
+        keep: &mut crate::tape::PointTape,
+    ) -> Result<(), ModelError> {
+        let d = PhaseModel::dims(self);
+        crate::tape::jacobian_keep(self, z, out, jac, keep)?;
+        let t = z[d.nz() - 1];
+        check_finite(out, "value", t)?;
+        check_finite(&jac[..d.nout() * d.nz()], "Jacobian", t)
+    }
+    fn hessian_from_tape(
+        &self,
+        tape: &crate::tape::PointTape,
+        active: InputMask,
+        z: &[f64],
+        duration: f64,
+        w_f: &[f64],
+        w_l: f64,
+        w_p: &[f64],
+        phi_t: &mut f64,
+        grad_phi_t: &mut [f64],
+        hess: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let d = PhaseModel::dims(self);
+        let nz = d.nz();
+        crate::tape::hessian_from_tape(
+            tape, d, active, duration, w_f, w_l, w_p, phi_t, grad_phi_t, hess,
+        )?;
+        check_finite(&hess[..nz * nz], "Hessian", z[nz - 1])
     }
     fn hessian(
         &self,

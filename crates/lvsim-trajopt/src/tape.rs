@@ -53,6 +53,16 @@
 //! no fused multiply-add). On Betts' shuttle N = 100 this took the whole solve from 2.62 to
 //! 2.47 G instructions (cachegrind), Delta III HS 20 from 1.936 to 1.838 G.
 //!
+//! **Kept recordings.** IPOPT evaluates the constraint Jacobian and then the Hessian of the
+//! Lagrangian at each new iterate. `jacobian_keep` records a point straight into a
+//! per-point buffer ([`PointTape`], swapped in as the thread's tape, no copy), and
+//! `hessian_from_tape` runs the Hessian's sweeps on it when the transcription sees the
+//! same variables, bit for bit: one recording per point and iterate instead of two (the
+//! recording is about a third of the Hessian pass). The kept tape has every input as an
+//! independent variable; the forward sweep seeds only the active ones, and the nodes on the
+//! others add exact zeros, so the result equals the Hessian recorded for the active inputs
+//! (`tests/val_tape.rs` asserts equality).
+//!
 //! **Threads.** Each thread has its own tape (with `Transcription::parallel`, rayon evaluates points in parallel) and its own
 //! sweep buffers; both keep their allocation between evaluations. A recording truncates the
 //! tape back to where it started when it ends (also on an error or a panic of the model), so
@@ -749,12 +759,15 @@ impl DualNum for Ad {
 /// on. Dropping it truncates the tape back (the allocation stays).
 struct Recording {
     start: usize,
+    /// Truncate the tape back to `start` on drop (not for a recording into a kept tape).
+    truncate: bool,
 }
 
 impl Recording {
     fn begin() -> Self {
         Self {
             start: TAPE.with(|t| t.borrow().len()),
+            truncate: true,
         }
     }
     /// A new independent variable with value `v`.
@@ -781,7 +794,9 @@ impl Recording {
 
 impl Drop for Recording {
     fn drop(&mut self) {
-        TAPE.with(|t| t.borrow_mut().truncate(self.start));
+        if self.truncate {
+            TAPE.with(|t| t.borrow_mut().truncate(self.start));
+        }
     }
 }
 
@@ -824,12 +839,14 @@ struct Forward<'a, const W: usize> {
     nodes: &'a [Node],
     base: u32,
     tan: &'a mut [[f64; W]],
+    /// Lane of each independent variable (in recording order), `NO_LANE`: not seeded.
+    lanes: &'a [usize],
 }
 impl<const W: usize> pulp::WithSimd for Forward<'_, W> {
     type Output = ();
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) {
-        forward(self.nodes, self.base, self.tan);
+        forward(self.nodes, self.base, self.tan, self.lanes);
     }
 }
 
@@ -866,19 +883,36 @@ fn rows<const W: usize>(buf: &mut Vec<f64>, n: usize) -> &mut [[f64; W]] {
     buf[..n * W].as_chunks_mut::<W>().0
 }
 
+/// Lane of an independent variable that is not seeded ([`Forward::lanes`]).
+const NO_LANE: usize = usize::MAX;
+
+/// Lanes `0, 1, …`: every independent variable seeded, in recording order.
+const IDENTITY_LANES: [usize; MAX_POINT_INPUTS] = {
+    let mut l = [0usize; MAX_POINT_INPUTS];
+    let mut i = 0;
+    while i < MAX_POINT_INPUTS {
+        l[i] = i;
+        i += 1;
+    }
+    l
+};
+
 /// Forward vector sweep: `tan[k]` is the tangent of node `k` (lanes beyond the number of
-/// variables stay zero), the first nodes being the independent variables, seeded with
-/// unit vectors (at most `W`). The width is a compile-time constant so that each node's
-/// update is a fixed-length vector operation.
+/// seeded variables stay zero), the first nodes being the independent variables, the
+/// `i`-th seeded with the unit vector of lane `lanes[i]` (none when `NO_LANE` or ≥ `W`).
+/// The width is a compile-time constant so that each node's update is a fixed-length
+/// vector operation.
 #[inline(always)]
-fn forward<const W: usize>(nodes: &[Node], base: u32, tan: &mut [[f64; W]]) {
+fn forward<const W: usize>(nodes: &[Node], base: u32, tan: &mut [[f64; W]], lanes: &[usize]) {
     for (k, nd) in nodes.iter().enumerate() {
         let (prev, cur) = tan.split_at_mut(k);
         let cur = &mut cur[0];
         if nd.a == NONE {
             *cur = [0.0; W];
-            if k < W {
-                cur[k] = 1.0;
+            if let Some(&l) = lanes.get(k)
+                && l < W
+            {
+                cur[l] = 1.0;
             }
             continue;
         }
@@ -1022,6 +1056,142 @@ pub(crate) fn jacobian<M: PhaseModel + ?Sized>(
     rec.nodes(|nodes, base| by_width!(nz, jacobian_sweep, nodes, base, &o[..nout], out, jac))
 }
 
+/// A point's recording kept after its Jacobian
+/// ([`PointFunctions::jacobian_tape_keep`](crate::model::PointFunctions::jacobian_tape_keep))
+/// for the Hessian at the same inputs
+/// ([`PointFunctions::hessian_from_tape`](crate::model::PointFunctions::hessian_from_tape)): the nodes (all inputs independent variables), their
+/// index offset and the outputs.
+#[derive(Clone, Debug, Default)]
+pub struct PointTape {
+    nodes: Vec<Node>,
+    base: u32,
+    outs: Vec<Ad>,
+}
+
+/// As [`jacobian`], keeping the recording in `keep`.
+pub(crate) fn jacobian_keep<M: PhaseModel + ?Sized>(
+    m: &M,
+    z: &[f64],
+    out: &mut [f64],
+    jac: &mut [f64],
+    keep: &mut PointTape,
+) -> Result<(), ModelError> {
+    let d = m.dims();
+    let (nz, nout) = (d.nz(), d.nout());
+    let mut o = output_buffer(d)?;
+    // Record straight into `keep`'s buffer: it becomes this thread's tape for the recording
+    // (no copy of the nodes afterwards), the thread's own tape is put back after.
+    let guard = KeepTape::swap_in(&mut keep.nodes);
+    let rec = Recording {
+        start: 0,
+        truncate: false,
+    };
+    record(m, &rec, InputMask::all(nz), z, &mut o[..nout])?;
+    let r =
+        rec.nodes(|nodes, base| by_width!(nz, jacobian_sweep, nodes, base, &o[..nout], out, jac));
+    drop(guard);
+    keep.base = 0;
+    keep.outs.clear();
+    keep.outs.extend_from_slice(&o[..nout]);
+    r
+}
+
+/// While alive, a kept tape's buffer is this thread's tape (see [`jacobian_keep`]); on drop
+/// (also on an error or a panic of the model) the buffer goes back to the kept tape and
+/// the thread's own tape is restored.
+struct KeepTape<'a> {
+    keep: &'a mut Vec<Node>,
+    outer: Vec<Node>,
+}
+
+impl<'a> KeepTape<'a> {
+    fn swap_in(keep: &'a mut Vec<Node>) -> Self {
+        keep.clear();
+        let mine = std::mem::take(keep);
+        let outer = TAPE.with(|t| std::mem::replace(&mut *t.borrow_mut(), mine));
+        Self { keep, outer }
+    }
+}
+
+impl Drop for KeepTape<'_> {
+    fn drop(&mut self) {
+        let outer = std::mem::take(&mut self.outer);
+        *self.keep = TAPE.with(|t| std::mem::replace(&mut *t.borrow_mut(), outer));
+    }
+}
+
+/// As [`hessian_active`] at the inputs `tape` was recorded at (by [`jacobian_keep`]): the
+/// sweeps only, no recording. The recording has every input as an independent variable;
+/// the forward sweep seeds only the active ones (the others' tangents are zero, so their
+/// nodes add exact zeros).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn hessian_from_tape(
+    tape: &PointTape,
+    d: Dims,
+    active: InputMask,
+    duration: f64,
+    w_f: &[f64],
+    w_l: f64,
+    w_p: &[f64],
+    phi_t: &mut f64,
+    grad_phi_t: &mut [f64],
+    hess: &mut [f64],
+) -> Result<(), ModelError> {
+    let (nz, nout) = (d.nz(), d.nout());
+    if nz > MAX_POINT_INPUTS || tape.outs.len() != nout {
+        return Err(ModelError::Model(format!(
+            "kept derivative tape has {} outputs for {nout}",
+            tape.outs.len()
+        )));
+    }
+    let active = InputMask(active.0 & InputMask::all(nz).0);
+    let k = active.count();
+    let o = &tape.outs[..];
+    let mut pt = 0.0;
+    for (oi, &w) in o[..d.nx].iter().zip(w_f) {
+        if w != 0.0 {
+            pt += oi.v * w;
+        }
+    }
+    if d.nl == 1 && w_l != 0.0 {
+        pt += o[d.nx + d.np].v * w_l;
+    }
+    *phi_t = pt;
+    // Input `i` (node `i`) is lane `slot[i]`; slot `s` is node `node_of_slot[s]`.
+    let slot = crate::model::seed_slots(active, nz);
+    let mut lanes = [NO_LANE; MAX_POINT_INPUTS];
+    let mut node_of_slot = [0usize; MAX_POINT_INPUTS];
+    for i in 0..nz {
+        if slot[i] != usize::MAX {
+            lanes[i] = slot[i];
+            node_of_slot[slot[i]] = i;
+        }
+    }
+    let mut g = [0.0; MAX_POINT_INPUTS];
+    let mut h = [0.0; MAX_POINT_INPUTS * MAX_POINT_INPUTS];
+    let wts = Weights {
+        duration,
+        w_f,
+        w_l,
+        w_p,
+    };
+    by_width!(
+        k,
+        hessian_sweep,
+        &tape.nodes,
+        tape.base,
+        d,
+        o,
+        &wts,
+        &lanes[..nz],
+        &node_of_slot[..k],
+        &mut g,
+        &mut h[..k * k]
+    );
+    scatter_hessian(active, nz, k, &g, &h, grad_phi_t, hess);
+    Ok(())
+}
+
 fn jacobian_sweep<const W: usize>(
     nodes: &[Node],
     base: u32,
@@ -1033,7 +1203,12 @@ fn jacobian_sweep<const W: usize>(
     WORK.with(|w| {
         let w = &mut *w.borrow_mut();
         let tan = rows::<W>(&mut w.tan, nodes.len());
-        simd().dispatch(Forward { nodes, base, tan });
+        simd().dispatch(Forward {
+            nodes,
+            base,
+            tan,
+            lanes: &IDENTITY_LANES,
+        });
         for (r, or) in o.iter().enumerate() {
             out[r] = or.v;
             let row = &mut jac[r * nz..(r + 1) * nz];
@@ -1087,7 +1262,6 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
         pt += o[d.nx + d.np].v * w_l;
     }
     *phi_t = pt;
-    let slot = crate::model::seed_slots(active, nz);
     let mut g = [0.0; MAX_POINT_INPUTS];
     let mut h = [0.0; MAX_POINT_INPUTS * MAX_POINT_INPUTS];
     let wts = Weights {
@@ -1105,10 +1279,28 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
             d,
             &o[..nout],
             &wts,
+            &IDENTITY_LANES,
+            &IDENTITY_LANES,
             &mut g,
             &mut h[..k * k]
         )
     })?;
+    scatter_hessian(active, nz, k, &g, &h, grad_phi_t, hess);
+    Ok(())
+}
+
+/// The `k × k` Hessian `h` and gradient `g` over the active inputs, written as the dense
+/// `nz × nz` Hessian (symmetrized) and `nz` gradient (zero rows/columns for the others).
+fn scatter_hessian(
+    active: InputMask,
+    nz: usize,
+    k: usize,
+    g: &[f64; MAX_POINT_INPUTS],
+    h: &[f64],
+    grad_phi_t: &mut [f64],
+    hess: &mut [f64],
+) {
+    let slot = crate::model::seed_slots(active, nz);
     for (v, &s) in grad_phi_t.iter_mut().zip(&slot).take(nz) {
         *v = if s == usize::MAX { 0.0 } else { g[s] };
     }
@@ -1122,16 +1314,18 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
             };
         }
     }
-    Ok(())
 }
 
 /// The sweeps of [`hessian_active`] at width `W ≥ k` (`h`: `k × k`, row-major).
+#[allow(clippy::too_many_arguments)]
 fn hessian_sweep<const W: usize>(
     nodes: &[Node],
     base: u32,
     d: Dims,
     o: &[Ad],
     wts: &Weights<'_>,
+    lanes: &[usize],
+    node_of_slot: &[usize],
     g: &mut [f64; MAX_POINT_INPUTS],
     h: &mut [f64],
 ) {
@@ -1140,7 +1334,12 @@ fn hessian_sweep<const W: usize>(
         let wk = &mut *wk.borrow_mut();
         let n = nodes.len();
         let tan = rows::<W>(&mut wk.tan, n);
-        simd().dispatch(Forward { nodes, base, tan });
+        simd().dispatch(Forward {
+            nodes,
+            base,
+            tan,
+            lanes,
+        });
         let sadj = rows::<W>(&mut wk.sadj, n);
         sadj.fill([0.0; W]);
         wk.adj.clear();
@@ -1186,7 +1385,7 @@ fn hessian_sweep<const W: usize>(
         });
         g[..k].copy_from_slice(&gw[..k]);
         for (r, row) in h.chunks_exact_mut(k.max(1)).enumerate().take(k) {
-            row.copy_from_slice(&sadj[r][..k]);
+            row.copy_from_slice(&sadj[node_of_slot[r]][..k]);
         }
     });
 }
@@ -1356,7 +1555,7 @@ mod tests {
         rec.nodes(|nodes, base| {
             let n = nodes.len();
             let mut tan = vec![[0.0; 3]; n];
-            forward(nodes, base, &mut tan);
+            forward(nodes, base, &mut tan, &IDENTITY_LANES);
             ys.iter()
                 .map(|y| {
                     let mut adj = vec![0.0; n];
@@ -1399,11 +1598,12 @@ mod tests {
         rec.nodes(|nodes, base| {
             let n = nodes.len();
             let (mut t0, mut t1) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
-            forward(nodes, base, &mut t0);
+            forward(nodes, base, &mut t0, &IDENTITY_LANES);
             simd().dispatch(Forward {
                 nodes,
                 base,
                 tan: &mut t1,
+                lanes: &IDENTITY_LANES,
             });
             assert!(
                 t0.iter()
@@ -1493,7 +1693,7 @@ mod tests {
             .nodes(|nodes, base| {
                 let n = nodes.len();
                 let mut tan = vec![[0.0; 2]; n];
-                forward(nodes, base, &mut tan);
+                forward(nodes, base, &mut tan, &IDENTITY_LANES);
                 let (mut adj, mut sadj, mut live) =
                     (vec![0.0; n], vec![[0.0; 2]; n], vec![false; n]);
                 let j = loc(y.i, base);

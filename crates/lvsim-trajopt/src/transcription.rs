@@ -435,6 +435,11 @@ pub struct Transcription<'p> {
     active: Vec<InputMask>,
     /// Per phase: the per-point Hessian blocks of one Hessian evaluation (see `hess_stride`).
     hbuf: Vec<Vec<f64>>,
+    /// Per phase, per point: the recording of the last Jacobian evaluation, reused by the
+    /// Hessian at the same point (IPOPT evaluates the Jacobian, then the Hessian, at each new
+    /// iterate), and the unscaled variables it was made at (empty: none valid).
+    tapes: Vec<Vec<crate::tape::PointTape>>,
+    tapes_x: Vec<f64>,
     /// Observer of solver iterations.
     pub on_iteration: Option<IterationHook<'p>>,
     /// Evaluate the collocation points on the current rayon pool (default `false`: on the
@@ -1365,6 +1370,10 @@ impl<'p> Transcription<'p> {
             .iter()
             .map(|p| vec![0.0; p.points.len() * hess_stride(p.dims)])
             .collect();
+        let tapes = phases
+            .iter()
+            .map(|p| vec![crate::tape::PointTape::default(); p.points.len()])
+            .collect();
         let mut t = Self {
             problem,
             phases,
@@ -1391,6 +1400,8 @@ impl<'p> Transcription<'p> {
             jac,
             active: vec![InputMask::empty(); problem.phases.len()],
             hbuf,
+            tapes,
+            tapes_x: Vec::new(),
             on_iteration: None,
             parallel: false,
             evaluations: [0; 3],
@@ -1472,36 +1483,48 @@ impl<'p> Transcription<'p> {
     /// scheduling.
     fn eval_points(&mut self, x: &[f64], with_jac: bool) -> Result<(), TranscriptionError> {
         use rayon::prelude::*;
+        if with_jac {
+            // Invalid until every phase is done.
+            self.tapes_x.clear();
+        }
         for pi in 0..self.phases.len() {
             let ph = &self.phases[pi];
             let d = ph.dims;
             let (nz, no) = (d.nz(), d.nout());
             let model = &*self.problem.phases[pi].model;
             let npts = ph.points.len();
-            let one = |j: usize, out: &mut [f64], jac: Option<&mut [f64]>| {
-                if ph.points[j].u.is_none() {
-                    return Ok(());
-                }
-                let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
-                let t = point_inputs(ph, j, x, &mut z);
-                match jac {
-                    // The tape, not the forward duals: 8.9 against 19.0 µs per Delta III point
-                    // (the duals' wide values make the model's struct moves costly), 4.3
-                    // against 4.0 µs per shuttle point (`cargo bench --bench point`).
-                    Some(jac) => model.jacobian_tape(&z[..nz], out, jac),
-                    None => model.values(&z[..nz], out),
-                }
-                .map_err(|e| (t, e))
-            };
+            let one =
+                |j: usize,
+                 out: &mut [f64],
+                 jac: Option<(&mut [f64], &mut crate::tape::PointTape)>| {
+                    if ph.points[j].u.is_none() {
+                        return Ok(());
+                    }
+                    let mut z = [0.0; crate::model::MAX_POINT_INPUTS];
+                    let t = point_inputs(ph, j, x, &mut z);
+                    match jac {
+                        // The tape, not the forward duals: 8.9 against 19.0 µs per Delta III point
+                        // (the duals' wide values make the model's struct moves costly), 4.3
+                        // against 4.0 µs per shuttle point (`cargo bench --bench point`). The
+                        // recording is kept for the Hessian at the same point.
+                        Some((jac, keep)) => model.jacobian_tape_keep(&z[..nz], out, jac, keep),
+                        None => model.values(&z[..nz], out),
+                    }
+                    .map_err(|e| (t, e))
+                };
             let out = &mut self.out[pi][..npts * no];
             // The failing point of lowest index (no allocation: a parallel min-reduction).
             let first_error = if with_jac {
                 let jac = &mut self.jac[pi][..npts * no * nz];
+                let tapes = &mut self.tapes[pi][..npts];
                 out.par_chunks_mut(no)
                     .zip(jac.par_chunks_mut(no * nz))
+                    .zip(tapes.par_iter_mut())
                     .enumerate()
                     .with_min_len(par_min_points(npts, self.parallel))
-                    .filter_map(|(j, (o, jc))| one(j, o, Some(jc)).err().map(|e| (j, e)))
+                    .filter_map(|(j, ((o, jc), tp))| {
+                        one(j, o, Some((jc, tp))).err().map(|e| (j, e))
+                    })
                     .min_by_key(|(j, _)| *j)
             } else {
                 out.par_chunks_mut(no)
@@ -1529,6 +1552,9 @@ impl<'p> Transcription<'p> {
                 }
             }
             self.evaluations[usize::from(with_jac)] += npts;
+        }
+        if with_jac {
+            self.tapes_x.extend_from_slice(x);
         }
         Ok(())
     }
@@ -2121,8 +2147,17 @@ impl Nlp for Transcription<'_> {
                 wf[pi][dp.point * nx + dp.comp] += dp.coef * lam[dp.row];
             }
             let parallel = self.parallel;
+            // The Jacobian's recordings are at this point (bitwise): sweeps only.
+            let kept = !self.tapes_x.is_empty()
+                && self.tapes_x.len() == x.len()
+                && self
+                    .tapes_x
+                    .iter()
+                    .zip(&x)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
             for (pi, ph) in self.phases.iter().enumerate() {
                 use rayon::prelude::*;
+                let tapes = &self.tapes[pi];
                 let d = ph.dims;
                 let nz = d.nz();
                 let stride = hess_stride(d);
@@ -2171,8 +2206,9 @@ impl Nlp for Transcription<'_> {
                             };
                             let (h, rest) = slot.split_at_mut(nz * nz);
                             let mut phi_t = 0.0;
-                            model
-                                .hessian_active(
+                            if kept {
+                                model.hessian_from_tape(
+                                    &tapes[j],
                                     active,
                                     &z[..nz],
                                     big_t,
@@ -2183,16 +2219,29 @@ impl Nlp for Transcription<'_> {
                                     &mut rest[..nz],
                                     h,
                                 )
-                                .map_err(|source| {
-                                    EvalError(
-                                        TranscriptionError::Model {
-                                            phase: self.problem.phases[pi].name.clone(),
-                                            t,
-                                            source,
-                                        }
-                                        .to_string(),
-                                    )
-                                })?;
+                            } else {
+                                model.hessian_active(
+                                    active,
+                                    &z[..nz],
+                                    big_t,
+                                    wfj,
+                                    wl,
+                                    wp_full,
+                                    &mut phi_t,
+                                    &mut rest[..nz],
+                                    h,
+                                )
+                            }
+                            .map_err(|source| {
+                                EvalError(
+                                    TranscriptionError::Model {
+                                        phase: self.problem.phases[pi].name.clone(),
+                                        t,
+                                        source,
+                                    }
+                                    .to_string(),
+                                )
+                            })?;
                             rest[nz] = 1.0;
                             Ok(())
                         })();

@@ -120,6 +120,38 @@ fn compare(name: &str) -> (usize, usize, usize, usize) {
                 }
             }
             counts.3 += nz * nz;
+            // The Hessian from the Jacobian's kept recording (what the transcription uses at
+            // a point whose Jacobian it has just evaluated) equals the one recorded for it,
+            // for every input set and for the structural active set: the kept tape's extra
+            // nodes (on inputs not seeded) only add exact zeros.
+            let mut keep = lvsim_trajopt::tape::PointTape::default();
+            let (mut out_k, mut jac_k) = (vec![0.0; no], vec![0.0; no * nz]);
+            m.jacobian_tape_keep(&z, &mut out_k, &mut jac_k, &mut keep)
+                .unwrap();
+            assert_eq!(
+                (&out_k, &jac_k),
+                (&out, &jac),
+                "{name} point {i}: kept Jacobian"
+            );
+            let mut active = InputMask::empty();
+            for r in 0..nz {
+                if s.hessian[r].count() > 0 {
+                    active.insert(r);
+                }
+            }
+            for mask in [InputMask::all(nz), active] {
+                let (mut pa, mut ga, mut ha) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
+                let (mut pk, mut gk, mut hk) = (0.0, vec![0.0; nz], vec![0.0; nz * nz]);
+                m.hessian_active(mask, &z, 1800.0, &w_f, w_l, &w_p, &mut pa, &mut ga, &mut ha)
+                    .unwrap();
+                m.hessian_from_tape(
+                    &keep, mask, &z, 1800.0, &w_f, w_l, &w_p, &mut pk, &mut gk, &mut hk,
+                )
+                .unwrap();
+                assert_eq!(pa, pk, "{name} point {i}: kept φ_T");
+                assert_eq!(ga, gk, "{name} point {i}: kept ∇φ_T");
+                assert_eq!(ha, hk, "{name} point {i}: kept Hessian, mask {mask:?}");
+            }
         }
     }
     eprintln!(
