@@ -463,9 +463,27 @@ where
     // detector's stored values are: their continuation tests are not repeated.
     let mut continuing = false;
     while t < t1 {
-        match integrator.step_lazy_from(sys, t, &x, t1, continuing)? {
+        // Matched in place: `?` would move the result (a whole `Step` with its dense output,
+        // the size of the largest variant) to a new place on every step, grid steps included.
+        let r = integrator.step_lazy_from(sys, t, &x, t1, continuing);
+        let step = match r {
+            Ok(ref step) => step,
+            Err(e) => return Err(e.into()),
+        };
+        match step {
             adams::AdamsStep::Grid { t1: tn } => {
-                if events.quick_from(t, &x, tn, integrator.last_grid_state(), g, continuing)? {
+                let tn = *tn;
+                if events.quick_from(
+                    t,
+                    &x,
+                    tn,
+                    integrator.last_grid_state(),
+                    g,
+                    continuing,
+                    true,
+                )? {
+                    // The full search compares the stored start values with this step's start.
+                    events.settle_reference(&x);
                     let step = Step {
                         t0: t,
                         h: tn - t,
@@ -482,7 +500,8 @@ where
                 x = *integrator.last_grid_state();
             }
             adams::AdamsStep::Full(step) => {
-                if let Some(hit) = events.locate(&step, g)? {
+                events.settle_reference(&x);
+                if let Some(hit) = events.locate(step, g)? {
                     return Ok(Outcome::Event(hit));
                 }
                 t = step.t1;
@@ -491,6 +510,7 @@ where
         }
         continuing = true;
     }
+    events.settle_reference(&x);
     Ok(Outcome::Reached { t, x })
 }
 

@@ -128,6 +128,11 @@ pub struct EventDetector<const N: usize, const M: usize> {
     rearm_time: f64,
     samples: usize,
     reference: Option<(f64, SVector<f64, N>, [f64; M])>,
+    /// The state of `reference` is not yet written (its time and values are): steps of
+    /// `integrate_to_event_adams` that continue from one another leave it to the end of the
+    /// call ([`EventDetector::settle_reference`]) instead of copying every step's state. A
+    /// stale state never matches.
+    reference_stale: bool,
     mask_t: f64,
     masked: [bool; M],
 }
@@ -162,6 +167,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
             rearm_time: DEFAULT_REARM_TIME,
             samples: 0,
             reference: None,
+            reference_stale: false,
             mask_t: f64::NAN,
             masked: [false; M],
         }
@@ -223,6 +229,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     {
         if let Some((tr, xr, _)) = &self.reference
             && tr.to_bits() == t.to_bits()
+            && !self.reference_stale
             && same_bits(xr, x)
         {
             return Ok(());
@@ -231,13 +238,27 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
             && tr.to_bits() == t.to_bits()
         {
             self.reference = Some((t, *x, eval_g(g, t, x)?));
+            self.reference_stale = false;
         }
         Ok(())
+    }
+
+    /// Writes the deferred state of the stored values (see `reference_stale`): `x`, the
+    /// state at their time.
+    #[inline(always)]
+    pub(crate) fn settle_reference(&mut self, x: &SVector<f64, N>) {
+        if self.reference_stale {
+            if let Some((_, xr, _)) = &mut self.reference {
+                *xr = *x;
+            }
+            self.reference_stale = false;
+        }
     }
 
     /// Forget the stored `g` values and masks (e.g. at a phase change that swaps functions).
     pub fn reset(&mut self) {
         self.reference = None;
+        self.reference_stale = false;
         self.mask_t = f64::NAN;
         self.masked = [false; M];
     }
@@ -265,7 +286,11 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
     {
         let g0 = match &self.reference {
-            Some((t, x, gv)) if t.to_bits() == t0.to_bits() && same_bits(x, x0) => *gv,
+            Some((t, x, gv))
+                if t.to_bits() == t0.to_bits() && !self.reference_stale && same_bits(x, x0) =>
+            {
+                *gv
+            }
             _ => eval_g(g, t0, x0)?,
         };
         let g1 = eval_g(g, t1, x1)?;
@@ -308,12 +333,16 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
     where
         G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
     {
-        self.quick_from(t0, x0, t1, x1, g, false)
+        self.quick_from(t0, x0, t1, x1, g, false, false)
     }
 
     /// [`EventDetector::quick`]; with `continuing`, the caller's step starts at exactly the
     /// end of the last step this detector examined without an event (`integrate_to_event_adams`
     /// after its first step), where the stored values are, so their state is not compared.
+    /// With `defer_state`, a quiet step stores its end time and values but not its end state
+    /// `x1` (when values are stored already): the caller writes it with
+    /// [`EventDetector::settle_reference`] before anything else reads the detector.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(crate) fn quick_from<G>(
         &mut self,
@@ -323,6 +352,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         x1: &SVector<f64, N>,
         g: &mut G,
         continuing: bool,
+        defer_state: bool,
     ) -> Result<bool, EventError>
     where
         G: FnMut(f64, &SVector<f64, N>, &mut [f64; M]),
@@ -334,10 +364,14 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
                 || self
                     .reference
                     .as_ref()
-                    .is_some_and(|(t, x, _)| t.to_bits() == t0.to_bits() && same_bits(x, x0))
+                    .is_some_and(|(t, x, _)| t.to_bits() == t0.to_bits()
+                        && (self.reference_stale || same_bits(x, x0)))
         );
         let change = match &self.reference {
-            Some((t, x, g0)) if t.to_bits() == t0.to_bits() && (continuing || same_bits(x, x0)) => {
+            Some((t, x, g0))
+                if t.to_bits() == t0.to_bits()
+                    && (continuing || (!self.reference_stale && same_bits(x, x0))) =>
+            {
                 g1 = eval_g(g, t1, x1)?;
                 self.sign_change(g0, &g1)
             }
@@ -349,7 +383,17 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         };
         let quiet = self.samples == 0 && self.mask_t.to_bits() != t0.to_bits() && !change;
         if quiet {
-            self.reference = Some((t1, *x1, g1));
+            match &mut self.reference {
+                Some((t, _, gv)) if defer_state => {
+                    *t = t1;
+                    *gv = g1;
+                    self.reference_stale = true;
+                }
+                _ => {
+                    self.reference = Some((t1, *x1, g1));
+                    self.reference_stale = false;
+                }
+            }
             self.mask_t = f64::NAN;
         }
         Ok(!quiet)
@@ -373,6 +417,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         let restart_masked = self.mask_t.to_bits() == t0.to_bits();
         if quiet {
             self.reference = Some((t1, step.x1, g1));
+            self.reference_stale = false;
             self.mask_t = f64::NAN;
             return Ok(None);
         }
@@ -449,6 +494,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
         }
         let Some((index, t, crossing)) = best else {
             self.reference = Some((t1, step.x1, g1));
+            self.reference_stale = false;
             self.mask_t = f64::NAN;
             return Ok(None);
         };
@@ -462,6 +508,7 @@ impl<const N: usize, const M: usize> EventDetector<N, M> {
             *s = *r - t <= tol;
         }
         self.reference = Some((t, x, eval_g(g, t, &x)?));
+        self.reference_stale = false;
         self.mask_t = t;
         self.masked = simultaneous;
         Ok(Some(EventHit {
