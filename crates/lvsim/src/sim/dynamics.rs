@@ -1644,9 +1644,16 @@ impl SixDof {
         // Rotational dynamics (eq. 22b, 24): I ω̇ = M − ω × Iω − İω + M_jet.
         let inertia = props.inertia_cg.0;
         let iw = Vec3::<Body, S>::from_raw(inertia * w_bi.into_raw());
-        let i_dot = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
-        let idot_w = Vec3::<Body, S>::from_raw(i_dot.map(S::c) * w_bi.into_raw());
-        let mut rhs = moment_b - w_bi.cross(&iw) - idot_w + m_jet;
+        let mut rhs = if self.body.burning.is_some() {
+            let i_dot = self.inertia_rate(m_prop.value(), -ev.mass_flow.value());
+            let idot_w = Vec3::<Body, S>::from_raw(i_dot.map(S::c) * w_bi.into_raw());
+            moment_b - w_bi.cross(&iw) - idot_w + m_jet
+        } else {
+            // No burning tank: İ = 0 ([`SixDof::inertia_rate`]) and M_jet is +0 exactly (no
+            // engine term), so the İω term is left out: a + (+0) is bitwise a − 0·ω + (+0)
+            // for every a, signed zeros included.
+            moment_b - w_bi.cross(&iw) + m_jet
+        };
         // The gravity-gradient torque, when the environment asks for it (the holds count it
         // among the moments they do not supply: TVC above, RCS through the free acceleration,
         // surfaces in `surface_hold_deflections`).
