@@ -750,8 +750,8 @@ pub fn wrench_from_coefficients<S: Scalar>(
 }
 
 /// [`wrench_from_coefficients`] with T_BW from `t_bw_of` (called only for wind-axes
-/// coefficients).
-#[inline]
+/// coefficients). Inlined into the derivative (no call, no copy of the output through memory).
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn wrench_in_wind_frame<S: Scalar, F: FnOnce() -> Rotation<Wind, Body, S>>(
     force_axes: ForceAxes,
