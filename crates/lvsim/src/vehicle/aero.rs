@@ -532,7 +532,7 @@ impl AeroDatabase {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn lookup<S: Scalar>(&self, t: &Term, i: &AeroInput<S>, flap: S) -> Result<S, AeroError> {
         match &t.source {
             TermSource::Table { table, axes } => {
