@@ -1147,16 +1147,7 @@ pub(crate) fn hessian_from_tape(
     let active = InputMask(active.0 & InputMask::all(nz).0);
     let k = active.count();
     let o = &tape.outs[..];
-    let mut pt = 0.0;
-    for (oi, &w) in o[..d.nx].iter().zip(w_f) {
-        if w != 0.0 {
-            pt += oi.v * w;
-        }
-    }
-    if d.nl == 1 && w_l != 0.0 {
-        pt += o[d.nx + d.np].v * w_l;
-    }
-    *phi_t = pt;
+    *phi_t = weighted_value(d, o, w_f, w_l);
     // Input `i` (node `i`) is lane `slot[i]`; slot `s` is node `node_of_slot[s]`.
     let slot = crate::model::seed_slots(active, nz);
     let mut lanes = [NO_LANE; MAX_POINT_INPUTS];
@@ -1251,17 +1242,7 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
     let k = active.count();
     let rec = Recording::begin();
     record(m, &rec, active, z, &mut o[..nout])?;
-    // φ_T = w_fᵀ f + w_l·L, in the order of `model::weighted_outputs`.
-    let mut pt = 0.0;
-    for (oi, &w) in o[..d.nx].iter().zip(w_f) {
-        if w != 0.0 {
-            pt += oi.v * w;
-        }
-    }
-    if d.nl == 1 && w_l != 0.0 {
-        pt += o[d.nx + d.np].v * w_l;
-    }
-    *phi_t = pt;
+    *phi_t = weighted_value(d, &o, w_f, w_l);
     let mut g = [0.0; MAX_POINT_INPUTS];
     let mut h = [0.0; MAX_POINT_INPUTS * MAX_POINT_INPUTS];
     let wts = Weights {
@@ -1287,6 +1268,21 @@ pub(crate) fn hessian_active<M: PhaseModel + ?Sized>(
     })?;
     scatter_hessian(active, nz, k, &g, &h, grad_phi_t, hess);
     Ok(())
+}
+
+/// `φ_T = w_fᵀ f + w_l·L` from the recorded outputs `o = [f; path; L]`, in the order of
+/// `model::weighted_outputs` (zero weights skipped).
+fn weighted_value(d: Dims, o: &[Ad], w_f: &[f64], w_l: f64) -> f64 {
+    let mut pt = 0.0;
+    for (oi, &w) in o[..d.nx].iter().zip(w_f) {
+        if w != 0.0 {
+            pt += oi.v * w;
+        }
+    }
+    if d.nl == 1 && w_l != 0.0 {
+        pt += o[d.nx + d.np].v * w_l;
+    }
+    pt
 }
 
 /// The `k × k` Hessian `h` and gradient `g` over the active inputs, written as the dense
