@@ -2,7 +2,8 @@
 //! (flight-path states, α and bank controls: n_z = 10): values, Jacobian (forward duals, and
 //! through the tape), the reference Hessian (full Dual2 pass over all inputs), the Hessian
 //! over the active inputs only (the transcription's path: packed Dual2, and the tape), both
-//! over all inputs, and the tape's structural sparsity; and the same on the Delta III ascent.
+//! over all inputs, the tape's structural sparsity, the kept recording (Jacobian recorded into a
+//! per-point buffer, Hessian sweeps on it, hot and over 801 kept tapes); and the Delta III ascent.
 
 #![allow(clippy::unwrap_used, clippy::panic)] // benchmark set-up may unwrap
 
@@ -146,6 +147,48 @@ fn bench(c: &mut Criterion) {
     grp.bench_function("structure", |b| {
         b.iter(|| m.structure(black_box(&z)).unwrap())
     });
+    // The transcription's path: the Jacobian recording kept per point, the Hessian's sweeps
+    // on it — one point (tape in cache), and 801 points in turn (as at N = 400 Hermite–
+    // Simpson, where the kept tapes do not fit in the L2 cache).
+    let mut keep = lvsim_trajopt::tape::PointTape::default();
+    grp.bench_function("jacobian_tape_keep", |b| {
+        b.iter(|| {
+            m.jacobian_tape_keep(black_box(&z), &mut out, &mut jac, &mut keep)
+                .unwrap()
+        })
+    });
+    let hess_kept = |b: &mut criterion::Bencher<'_>, tapes: &[lvsim_trajopt::tape::PointTape]| {
+        let (mut phi, mut gp, mut h) = (0.0, vec![0.0; d.nz()], vec![0.0; d.nz() * d.nz()]);
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % tapes.len();
+            m.hessian_from_tape(
+                &tapes[i],
+                active,
+                black_box(&z),
+                2000.0,
+                &w_f,
+                0.0,
+                &w_p,
+                &mut phi,
+                &mut gp,
+                &mut h,
+            )
+            .unwrap()
+        })
+    };
+    grp.bench_function("hessian_from_tape", |b| {
+        hess_kept(b, std::slice::from_ref(&keep))
+    });
+    let many: Vec<_> = (0..801)
+        .map(|_| {
+            let mut t = lvsim_trajopt::tape::PointTape::default();
+            m.jacobian_tape_keep(&z, &mut out, &mut jac, &mut t)
+                .unwrap();
+            t
+        })
+        .collect();
+    grp.bench_function("hessian_from_tape_801_points", |b| hess_kept(b, &many));
     grp.finish();
     delta3(c);
 }

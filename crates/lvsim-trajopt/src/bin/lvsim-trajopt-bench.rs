@@ -3,11 +3,12 @@
 //! load + transcription + derivative structures + solve) and solve-only time (in IPOPT,
 //! including the derivative evaluations it calls), the NLP's Jacobian and Hessian non-zeros
 //! (`jac_nnz`, `hess_nnz`, last pass) and whether a pass fell back to the dense structure
-//! (`structure_fallback`). Best of `--repeat` runs. The NLP has the dense per-point structure
+//! (`structure_fallback`). Of `--repeat` runs, the total time and the solve time are each the
+//! best (as on the CasADi side); `--times` prints every run's to stderr. The NLP has the dense per-point structure
 //! (the default) or, with `--tape`, the tape's (`--dense` is accepted too); `--parallel` /
-//! `--serial` override the problem file's point evaluation (default serial).
+//! `--serial` override the problem file's point evaluation (default parallel).
 //!
-//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--dense|--tape] [--parallel|--serial] [--ipopt NAME=VALUE …] N [N …]`
+//! `lvsim-trajopt-bench PROBLEM.toml [--method hs|radau:K] [--repeat R] [--times] [--dense|--tape] [--parallel|--serial] [--ipopt NAME=VALUE …] N [N …]`
 
 use std::path::Path;
 use std::time::Instant;
@@ -45,6 +46,7 @@ fn main() {
     let mut extra = Vec::new();
     let mut structure = Sparsity::Dense;
     let mut parallel = None;
+    let mut times = false;
     let mut i = 1;
     while i < args.len() {
         match args[i].as_str() {
@@ -81,6 +83,7 @@ fn main() {
             "--tape" => structure = Sparsity::Tape,
             "--parallel" => parallel = Some(true),
             "--serial" => parallel = Some(false),
+            "--times" => times = true,
             "--repeat" => {
                 i += 1;
                 repeat = args.get(i).and_then(|s| s.parse().ok()).unwrap_or(3);
@@ -97,6 +100,8 @@ fn main() {
     }
     for n in ns {
         let mut best: Option<Run> = None;
+        // The best solve time over the runs, taken on its own (as the CasADi side does).
+        let mut best_solve = f64::INFINITY;
         for _ in 0..repeat.max(1) {
             let t0 = Instant::now();
             let case = match load_problem(Path::new(path)) {
@@ -149,23 +154,30 @@ fn main() {
                     .map_or((0, 0), |p| (p.nlp_size.2, p.nlp_size.3)),
                 fallback: !r.structure_fallbacks().is_empty(),
             };
+            if times {
+                eprintln!(
+                    "N = {n}: total {:.4} s, solve {:.4} s, {} iterations",
+                    run.total, run.solve, run.it
+                );
+            }
+            best_solve = best_solve.min(run.solve);
             if best.as_ref().is_none_or(|b| run.total < b.total) {
                 best = Some(run);
             }
         }
         if let Some(Run {
             total,
-            solve,
             it,
             obj,
             status,
             tf,
             nnz: (jnz, hnz),
             fallback,
+            ..
         }) = best
         {
             println!(
-                "{{\"intervals\": {n}, \"method\": \"{}\", \"iterations\": {it}, \"objective\": {obj:.12}, \"tf_s\": {tf:.9}, \"total_s\": {total:.6}, \"solve_s\": {solve:.6}, \"status\": \"{status}\", \"jac_nnz\": {jnz}, \"hess_nnz\": {hnz}, \"structure_fallback\": {fallback}}}",
+                "{{\"intervals\": {n}, \"method\": \"{}\", \"iterations\": {it}, \"objective\": {obj:.12}, \"tf_s\": {tf:.9}, \"total_s\": {total:.6}, \"solve_s\": {best_solve:.6}, \"status\": \"{status}\", \"jac_nnz\": {jnz}, \"hess_nnz\": {hnz}, \"structure_fallback\": {fallback}}}",
                 method
                     .map_or("file".to_string(), |m| format!("{m:?}"))
                     .replace('"', "")
