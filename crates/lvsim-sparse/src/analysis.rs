@@ -58,9 +58,11 @@ impl Analysis {
         if n >= u32::MAX as usize || cols.len() >= u32::MAX as usize {
             return Err(LdlError::TooLarge { n });
         }
-        let amd = Ordered::new(n, row_ptr, cols, amd_order(n, row_ptr, cols)?);
+        // The pattern of A + Aᵀ (diagonal included), built once for AMD and the split.
+        let adj = adjacency(n, row_ptr, cols);
+        let amd = Ordered::new(n, row_ptr, cols, amd_order(n, &adj)?);
         let amd_work = amd.work();
-        let chosen = match split_order(n, row_ptr, cols, &amd) {
+        let chosen = match split_order(n, &adj, &amd) {
             Some(p) => {
                 let alt = Ordered::new(n, row_ptr, cols, p);
                 let w = alt.work();
@@ -80,6 +82,7 @@ impl Analysis {
             parent,
             cc,
         } = chosen;
+        // By columns, unsorted (the static structures below are marked, then sorted).
         let colsl = permuted_lower(n, &iperm, row_ptr, cols, true);
         let sn_first = supernodes(n, &parent, &cc);
         let nsuper = sn_first.len() - 1;
@@ -320,15 +323,24 @@ struct Ordered {
 }
 
 impl Ordered {
+    /// One permuted pattern and one elimination tree: a postorder is a topological order of
+    /// the tree, so the tree of the postordered matrix is the same tree relabelled, and the
+    /// column counts are read off the first pattern through the relabelling (both were
+    /// recomputed from a second permuted pattern before: a third of the analysis).
     fn new(n: usize, row_ptr: &[usize], cols: &[usize], perm0: Vec<usize>) -> Self {
         let rows0 = permuted_lower(n, &inverse(&perm0), row_ptr, cols, false);
         let parent0 = etree(n, &rows0);
         let post = postorder(&parent0);
         let perm: Vec<usize> = post.iter().map(|&k| perm0[k]).collect();
         let iperm = inverse(&perm);
-        let rows = permuted_lower(n, &iperm, row_ptr, cols, false);
-        let parent = etree(n, &rows);
-        let cc = col_counts(n, &rows, &parent);
+        let post_inv = inverse(&post);
+        let mut parent = vec![NONE; n];
+        for (v, &p) in parent0.iter().enumerate() {
+            if p != NONE {
+                parent[post_inv[v]] = post_inv[p];
+            }
+        }
+        let cc = col_counts(n, &rows0, &post, &post_inv, &parent);
         Self {
             perm,
             iperm,
@@ -430,7 +442,7 @@ fn best_split(parent: &[usize], sub: &[f64]) -> Option<Split> {
 /// AMD's), then `F` ([`f_order`]), then `S`: the trees of `E` and `F` are independent and
 /// meet at the fronts of `S` (George's nested dissection, one level, on AMD's elimination
 /// chain). `None` when there is no useful cut.
-fn split_order(n: usize, row_ptr: &[usize], cols: &[usize], amd: &Ordered) -> Option<Vec<usize>> {
+fn split_order(n: usize, adj: &Csr, amd: &Ordered) -> Option<Vec<usize>> {
     if n < 64 {
         return None;
     }
@@ -457,16 +469,6 @@ fn split_order(n: usize, row_ptr: &[usize], cols: &[usize], amd: &Ordered) -> Op
         }
     }
     let e_range = first[jstar]..jstar + 1;
-    let adj = Csr::build(n, |f| {
-        for i in 0..n {
-            for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
-                if c != i {
-                    f(i, c);
-                    f(c, i);
-                }
-            }
-        }
-    });
     // 0: F, 1: E, 2: S.
     let mut class = vec![0u8; n];
     for k in e_range.clone() {
@@ -486,7 +488,7 @@ fn split_order(n: usize, row_ptr: &[usize], cols: &[usize], amd: &Ordered) -> Op
     }
     let mut perm = Vec::with_capacity(n);
     perm.extend(e_range.map(|k| amd.perm[k]));
-    perm.extend(f_order(amd, &class, &adj));
+    perm.extend(f_order(amd, &class, adj));
     perm.extend(amd.perm.iter().copied().filter(|&v| class[v] == 2));
     Some(perm)
 }
@@ -512,7 +514,8 @@ fn f_order(amd: &Ordered, class: &[u8], adj: &Csr) -> Vec<usize> {
     // Dense rows (AMD's rule: degree above 10 √n) would put everything at distance 1.
     let dense = ((10.0 * (n as f64).sqrt()) as usize).max(16);
     while let Some(v) = queue.pop_front() {
-        if adj.row(v).len() > dense {
+        // `adj` holds the diagonal: the degree is one less than the row's length.
+        if adj.row(v).len() - 1 > dense {
             continue;
         }
         for &w in adj.row(v) {
@@ -568,15 +571,12 @@ fn inverse(p: &[usize]) -> Vec<usize> {
     q
 }
 
-/// AMD on the full pattern of `A + Aᵀ` without the diagonal.
-fn amd_order(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<Vec<usize>, LdlError> {
-    if n == 0 {
-        return Ok(Vec::new());
-    }
-    // The diagonal too: AMD ignores it (the same ordering), and with at least n entries
-    // the `amd` crate's debug assertion `nz - n` cannot underflow (it panicked in debug
-    // builds on patterns with fewer off-diagonal entries than rows).
-    let adj = Csr::build(n, |f| {
+/// The full pattern of `A + Aᵀ` from its upper triangle, rows sorted, diagonal included:
+/// AMD ignores the diagonal (the same ordering), and with at least n entries the `amd`
+/// crate's debug assertion `nz - n` cannot underflow (it panicked in debug builds on patterns
+/// with fewer off-diagonal entries than rows).
+fn adjacency(n: usize, row_ptr: &[usize], cols: &[usize]) -> Csr {
+    Csr::build(n, true, |f| {
         for i in 0..n {
             f(i, i);
             for &c in &cols[row_ptr[i]..row_ptr[i + 1]] {
@@ -586,10 +586,16 @@ fn amd_order(n: usize, row_ptr: &[usize], cols: &[usize]) -> Result<Vec<usize>, 
                 }
             }
         }
-    });
-    let (ap, ai) = (adj.ptr, adj.idx);
+    })
+}
+
+/// AMD on the full pattern `adj` of `A + Aᵀ` ([`adjacency`]).
+fn amd_order(n: usize, adj: &Csr) -> Result<Vec<usize>, LdlError> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
     let control = amd::Control::default();
-    let (p, _, _) = amd::order::<usize>(n, &ap, &ai, &control)
+    let (p, _, _) = amd::order::<usize>(n, &adj.ptr, &adj.idx, &control)
         .map_err(|s| LdlError::Ordering(format!("{s:?}")))?;
     if p.len() != n {
         return Err(LdlError::Ordering(format!(
@@ -614,10 +620,12 @@ impl Csr {
         &self.idx[self.ptr[i]..self.ptr[i + 1]]
     }
     /// The pattern of the `(row, column)` pairs `each` produces (it is called twice: to
-    /// count, then to fill), rows sorted and without duplicates. Two flat arrays instead of
-    /// a vector per row: the analysis was dominated by the allocator (a quarter of its
+    /// count, then to fill); with `sorted`, rows sorted and without duplicates, otherwise in
+    /// the order produced, duplicates kept (for the elimination tree, the column counts and
+    /// the marked static structures, which do not depend on either). Two flat arrays instead
+    /// of a vector per row: the analysis was dominated by the allocator (a quarter of its
     /// instructions in `Vec` growth on the 2,808-row shuttle KKT matrix).
-    fn build(n: usize, each: impl Fn(&mut dyn FnMut(usize, usize))) -> Csr {
+    fn build(n: usize, sorted: bool, each: impl Fn(&mut dyn FnMut(usize, usize))) -> Csr {
         let mut start = vec![0usize; n + 1];
         each(&mut |r, _| start[r + 1] += 1);
         for i in 0..n {
@@ -629,6 +637,9 @@ impl Csr {
             idx[pos[r]] = c;
             pos[r] += 1;
         });
+        if !sorted {
+            return Csr { ptr: start, idx };
+        }
         let mut ptr = vec![0usize; n + 1];
         let mut out = 0;
         for r in 0..n {
@@ -651,7 +662,8 @@ impl Csr {
 }
 
 /// Permuted lower-triangle pattern without the diagonal: by rows (`by_column = false`: row
-/// `k` = sorted columns `c < k`) or by columns (column `c` = sorted rows `r > c`).
+/// `k` = columns `c < k`) or by columns (column `c` = rows `r > c`), unsorted, duplicates
+/// of the input kept.
 fn permuted_lower(
     n: usize,
     iperm: &[usize],
@@ -659,7 +671,7 @@ fn permuted_lower(
     cols: &[usize],
     by_column: bool,
 ) -> Csr {
-    Csr::build(n, |f| {
+    Csr::build(n, false, |f| {
         for i in 0..n {
             for &j in &cols[row_ptr[i]..row_ptr[i + 1]] {
                 if i != j {
@@ -726,15 +738,23 @@ fn postorder(parent: &[usize]) -> Vec<usize> {
     post
 }
 
-/// Column counts of `L` (diagonal included) from the row subtrees.
-fn col_counts(n: usize, rows: &Csr, parent: &[usize]) -> Vec<usize> {
+/// Column counts of `L` (diagonal included) from the row subtrees, for the order `post` of
+/// the rows of `rows` (row `k` of the matrix is `rows` row `post[k]`, its entries relabelled
+/// by `post_inv`; `parent`: the elimination tree in that order).
+fn col_counts(
+    n: usize,
+    rows: &Csr,
+    post: &[usize],
+    post_inv: &[usize],
+    parent: &[usize],
+) -> Vec<usize> {
     let mut mark = vec![NONE; n];
     let mut cnt = vec![1usize; n];
     for k in 0..rows.rows() {
-        let row = rows.row(k);
+        let row = rows.row(post[k]);
         mark[k] = k;
-        for &r in row {
-            let mut j = r;
+        for &r0 in row {
+            let mut j = post_inv[r0];
             while mark[j] != k {
                 mark[j] = k;
                 cnt[j] += 1;
@@ -840,8 +860,9 @@ mod tests {
             let a =
                 crate::generate::parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap();
             let (n, rp, cols) = (a.n, &a.row_ptr, &a.cols);
-            let amd = Ordered::new(n, rp, cols, amd_order(n, rp, cols).unwrap());
-            let alt = Ordered::new(n, rp, cols, split_order(n, rp, cols, &amd).unwrap());
+            let adj = adjacency(n, rp, cols);
+            let amd = Ordered::new(n, rp, cols, amd_order(n, &adj).unwrap());
+            let alt = Ordered::new(n, rp, cols, split_order(n, &adj, &amd).unwrap());
             assert!(
                 alt.work() <= WORK_TOL * amd.work(),
                 "{name}: {} vs {}",
@@ -858,18 +879,44 @@ mod tests {
         }
     }
 
+    /// `Ordered::new` relabels the first elimination tree and reads the column counts through
+    /// the relabelling: the same tree and counts as recomputed from the postordered pattern,
+    /// on the KKT matrices of `tests/data` in AMD's and the split's orders.
+    #[test]
+    fn relabelled_tree_and_counts_equal_recomputed() {
+        for name in ["kkt-n568-1.txt", "kkt-n568-50.txt"] {
+            let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+            let a =
+                crate::generate::parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let (n, rp, cols) = (a.n, &a.row_ptr, &a.cols);
+            let adj = adjacency(n, rp, cols);
+            let amd = Ordered::new(n, rp, cols, amd_order(n, &adj).unwrap());
+            let alt = Ordered::new(n, rp, cols, split_order(n, &adj, &amd).unwrap());
+            for o in [&amd, &alt] {
+                let rows = permuted_lower(n, &o.iperm, rp, cols, false);
+                let parent = etree(n, &rows);
+                assert_eq!(parent, o.parent, "{name}");
+                let id: Vec<usize> = (0..n).collect();
+                assert_eq!(col_counts(n, &rows, &id, &id, &parent), o.cc, "{name}");
+                // Postordered: every child before its parent.
+                assert!(parent.iter().enumerate().all(|(v, &p)| p == NONE || p > v));
+            }
+        }
+    }
+
     #[test]
     fn tridiagonal_is_one_chain() {
         // Tridiagonal 5x5: etree is a chain, column counts 2,2,2,2,1.
         let n = 5;
-        let rows = Csr::build(n, |f| {
+        let rows = Csr::build(n, true, |f| {
             for k in 1..n {
                 f(k, k - 1);
             }
         });
         let parent = etree(n, &rows);
         assert_eq!(parent, vec![1, 2, 3, 4, NONE]);
-        assert_eq!(col_counts(n, &rows, &parent), vec![2, 2, 2, 2, 1]);
+        let id: Vec<usize> = (0..n).collect();
+        assert_eq!(col_counts(n, &rows, &id, &id, &parent), vec![2, 2, 2, 2, 1]);
         // A chain with these counts is one fundamental supernode.
         assert_eq!(supernodes(n, &parent, &[2, 2, 2, 2, 1]), vec![0, 5]);
     }

@@ -346,6 +346,85 @@ struct PathPlan {
     idx: Vec<usize>,
 }
 
+/// A run of whole constraint rows of the Jacobian: its values `vals` (entries are numbered
+/// row by row, so a run of rows is a run of entries) and the constant entries, dynamics and
+/// path plans of those rows (each list is in row order). Blocks are filled in parallel:
+/// every entry gets its contributions in the order of the serial fill (the constants, then
+/// the plans in list order), so the values do not depend on the number of threads.
+#[derive(Debug, Clone)]
+struct JacBlock {
+    vals: std::ops::Range<usize>,
+    consts: std::ops::Range<usize>,
+    dyns: std::ops::Range<usize>,
+    paths: std::ops::Range<usize>,
+}
+
+/// Number of row blocks of the Jacobian fill (a fixed number: the values do not depend on
+/// it; about four tasks per thread on two to four threads).
+const JAC_BLOCKS: usize = 16;
+
+/// Blocks of whole rows ([`JacBlock`]), each with about the same number of plans; one
+/// block when the entries, the constant entries or the plans are not in row order (then
+/// the fill is serial).
+fn jac_blocks(
+    m: usize,
+    entries: &[(usize, usize)],
+    consts: &[(usize, f64)],
+    dyns: &[DynPlan],
+    paths: &[PathPlan],
+) -> Vec<JacBlock> {
+    let one = vec![JacBlock {
+        vals: 0..entries.len(),
+        consts: 0..consts.len(),
+        dyns: 0..dyns.len(),
+        paths: 0..paths.len(),
+    }];
+    let sorted = entries.windows(2).all(|w| w[0].0 <= w[1].0)
+        && consts
+            .windows(2)
+            .all(|w| entries[w[0].0].0 <= entries[w[1].0].0)
+        && dyns.windows(2).all(|w| w[0].row <= w[1].row)
+        && paths.windows(2).all(|w| w[0].row <= w[1].row);
+    if !sorted || m == 0 {
+        return one;
+    }
+    // Row r's entries start at `first[r]`.
+    let first_at = |r: usize| entries.partition_point(|e| e.0 < r);
+    let total = dyns.len() + paths.len();
+    let mut blocks = Vec::with_capacity(JAC_BLOCKS);
+    let (mut r0, mut d0, mut p0, mut c0) = (0usize, 0usize, 0usize, 0usize);
+    for b in 1..=JAC_BLOCKS {
+        // The row where the b-th share of the plans ends (the last block takes every row).
+        let r1 = if b == JAC_BLOCKS {
+            m
+        } else {
+            let goal = total * b / JAC_BLOCKS;
+            let (mut lo, mut hi) = (r0, m);
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                let done =
+                    dyns.partition_point(|d| d.row < mid) + paths.partition_point(|p| p.row < mid);
+                if done < goal { lo = mid + 1 } else { hi = mid }
+            }
+            lo
+        };
+        if r1 <= r0 && b != JAC_BLOCKS {
+            continue;
+        }
+        let d1 = dyns.partition_point(|d| d.row < r1);
+        let p1 = paths.partition_point(|p| p.row < r1);
+        let c1 = consts.partition_point(|c| entries[c.0].0 < r1);
+        blocks.push(JacBlock {
+            vals: first_at(r0)..first_at(r1),
+            consts: c0..c1,
+            dyns: d0..d1,
+            paths: p0..p1,
+        });
+        (r0, d0, p0, c0) = (r1, d1, p1, c1);
+    }
+    blocks
+}
+
 #[derive(Debug, Clone)]
 struct BoundaryPlan {
     phase: usize,
@@ -417,12 +496,23 @@ pub struct Transcription<'p> {
     f_scale: f64,
     start: Vec<f64>,
     jac_entries: Vec<(usize, usize)>,
+    /// Per Jacobian entry: `x_scale[column] / g_scale[row]` (the NLP's scaling).
+    jac_scale: Vec<f64>,
+    /// The Jacobian's values in blocks of whole rows, to be filled in parallel (see
+    /// [`JacBlock`]).
+    jac_blocks: Vec<JacBlock>,
     jac_const: Vec<(usize, f64)>,
     dyn_plans: Vec<DynPlan>,
     path_plans: Vec<PathPlan>,
     boundary: Vec<BoundaryPlan>,
     mayer: Vec<BoundaryPlan>,
     hess_entries: Vec<(usize, usize)>,
+    /// Per Hessian entry: `x_scale[a] · x_scale[b]`.
+    hess_scale: Vec<f64>,
+    /// Per phase, the dynamics plans by point (compressed: point `j`'s are
+    /// `entries[ptr[j]..ptr[j + 1]]`, as `(state, coefficient, row)` in plan order): the
+    /// weights `w_f` of the point's dynamics in the Hessian of the Lagrangian.
+    wf_plans: Vec<(Vec<usize>, Vec<(usize, f64, usize)>)>,
     /// Linear rows: (row, [(var, coef)]) — linkages, control rates, durations.
     linear_rows: Vec<(usize, Vec<(usize, f64)>)>,
     // Work buffers.
@@ -1374,6 +1464,37 @@ impl<'p> Transcription<'p> {
             .iter()
             .map(|p| vec![crate::tape::PointTape::default(); p.points.len()])
             .collect();
+        let jac_scale = jb
+            .entries
+            .iter()
+            .map(|&(r, c)| x_scale[c] / g_scale[r])
+            .collect();
+        let hess_scale = hb
+            .entries
+            .iter()
+            .map(|&(a, b)| x_scale[a] * x_scale[b])
+            .collect();
+        let jac_blocks = jac_blocks(m, &jb.entries, &jac_const, &dyn_plans, &path_plans);
+        let mut wf_plans: Vec<(Vec<usize>, Vec<(usize, f64, usize)>)> = phases
+            .iter()
+            .map(|p| (vec![0usize; p.points.len() + 1], Vec::new()))
+            .collect();
+        for dp in &dyn_plans {
+            wf_plans[phase_of_row(&phases, dp.row)].0[dp.point + 1] += 1;
+        }
+        for (ptr, ent) in &mut wf_plans {
+            for j in 1..ptr.len() {
+                ptr[j] += ptr[j - 1];
+            }
+            ent.resize(ptr[ptr.len() - 1], (0, 0.0, 0));
+        }
+        let mut fill: Vec<Vec<usize>> = wf_plans.iter().map(|(p, _)| p.clone()).collect();
+        for dp in &dyn_plans {
+            let pi = phase_of_row(&phases, dp.row);
+            let f = &mut fill[pi][dp.point];
+            wf_plans[pi].1[*f] = (dp.comp, dp.coef, dp.row);
+            *f += 1;
+        }
         let mut t = Self {
             problem,
             phases,
@@ -1388,12 +1509,16 @@ impl<'p> Transcription<'p> {
             f_scale: 1.0,
             start,
             jac_entries: jb.entries,
+            jac_scale,
+            jac_blocks,
             jac_const,
             dyn_plans,
             path_plans,
             boundary,
             mayer,
             hess_entries: hb.entries,
+            hess_scale,
+            wf_plans,
             linear_rows,
             xbuf: vec![0.0; n],
             out,
@@ -1560,6 +1685,105 @@ impl<'p> Transcription<'p> {
     }
 }
 
+/// The parts of a [`Transcription`] the Jacobian fill reads.
+struct JacFill<'a> {
+    phases: &'a [PhaseLayout],
+    jac_const: &'a [(usize, f64)],
+    dyn_plans: &'a [DynPlan],
+    path_plans: &'a [PathPlan],
+    jac: &'a [Vec<f64>],
+    out: &'a [Vec<f64>],
+}
+
+impl JacFill<'_> {
+    /// Fills the Jacobian values `vals` of block `b` (unscaled): zero, the constant entries,
+    /// then the dynamics and path plans' entries from the point Jacobians. Returns the first
+    /// plan with a non-zero value left out of the structure: `(0, dynamics plan, local
+    /// input)` or `(1, path plan, local input)`.
+    fn block(&self, x: &[f64], b: &JacBlock, vals: &mut [f64]) -> Option<(u8, usize, usize)> {
+        let off = b.vals.start;
+        // `put` on the block's values (indices are global).
+        let put = |vals: &mut [f64], i: usize, v: f64| -> bool {
+            if i == NONE {
+                v == 0.0
+            } else {
+                vals[i - off] += v;
+                true
+            }
+        };
+        vals.fill(0.0);
+        for &(idx, c) in &self.jac_const[b.consts.clone()] {
+            vals[idx - off] += c;
+        }
+        for k in b.dyns.clone() {
+            let dp = &self.dyn_plans[k];
+            let pi = phase_of_row(self.phases, dp.row);
+            let ph = &self.phases[pi];
+            let d = ph.dims;
+            let (no, nz) = (d.nout(), d.nz());
+            let big_t = x[ph.tf] - x[ph.t0];
+            let base = (dp.point * no + dp.comp) * nz;
+            let jr = &self.jac[pi][base..base + nz];
+            let f = self.out[pi][dp.point * no + dp.comp];
+            let has_u = ph.points[dp.point].u.is_some();
+            let na = d.nx + if has_u { d.nu } else { 0 };
+            let mut bad = None;
+            for a in 0..na {
+                if !put(vals, dp.idx[a], dp.coef * big_t * jr[a]) {
+                    bad.get_or_insert(a);
+                }
+            }
+            let tau = ph.points[dp.point].spec.tau;
+            let ft = jr[d.nx + d.nu];
+            if !put(vals, dp.idx[na], dp.coef * (-f + big_t * ft * (1.0 - tau))) {
+                bad.get_or_insert(na);
+            }
+            if !put(vals, dp.idx[na + 1], dp.coef * (f + big_t * ft * tau)) {
+                bad.get_or_insert(na + 1);
+            }
+            if let Some(a) = bad {
+                return Some((0, k, a));
+            }
+        }
+        for k in b.paths.clone() {
+            let pp = &self.path_plans[k];
+            let pi = phase_of_row(self.phases, pp.row);
+            let ph = &self.phases[pi];
+            let d = ph.dims;
+            let (no, nz) = (d.nout(), d.nz());
+            let base = (pp.point * no + d.nx + pp.k) * nz;
+            let jr = &self.jac[pi][base..base + nz];
+            let na = d.nx + d.nu;
+            let mut bad = None;
+            for a in 0..na {
+                if !put(vals, pp.idx[a], jr[a]) {
+                    bad.get_or_insert(a);
+                }
+            }
+            let tau = ph.points[pp.point].spec.tau;
+            if !put(vals, pp.idx[na], jr[na] * (1.0 - tau)) {
+                bad.get_or_insert(na);
+            }
+            if !put(vals, pp.idx[na + 1], jr[na] * tau) {
+                bad.get_or_insert(na + 1);
+            }
+            if let Some(a) = bad {
+                return Some((1, k, a));
+            }
+        }
+        None
+    }
+}
+
+/// Phase of constraint row `row`: phases' rows are contiguous and increasing; the last
+/// phase starting at or before `row`.
+fn phase_of_row(phases: &[PhaseLayout], row: usize) -> usize {
+    phases
+        .iter()
+        .rposition(|p| p.defect_row0 <= row)
+        .unwrap_or(0)
+}
+
 /// Length of one point's slot in the Hessian work buffer: `nz × nz` Hessian, `nz` gradient of
 /// φ_T, one flag.
 fn hess_stride(d: Dims) -> usize {
@@ -1602,6 +1826,19 @@ fn point_inputs(ph: &PhaseLayout, j: usize, x: &[f64], z: &mut [f64]) -> f64 {
 }
 
 impl<'p> Transcription<'p> {
+    /// What [`JacFill::block`] reads of the transcription (shared between threads; the
+    /// transcription itself is not `Sync`: its iteration hook).
+    fn jac_fill(&self) -> JacFill<'_> {
+        JacFill {
+            phases: &self.phases,
+            jac_const: &self.jac_const,
+            dyn_plans: &self.dyn_plans,
+            path_plans: &self.path_plans,
+            jac: &self.jac,
+            out: &self.out,
+        }
+    }
+
     fn end_vector(&self, plan: &BoundaryPlan, x: &[f64], e: &mut [f64]) {
         for (k, &v) in plan.vars.iter().enumerate() {
             e[k] = x[v];
@@ -1819,11 +2056,7 @@ impl<'p> Transcription<'p> {
     }
 
     fn phase_of_row(&self, row: usize) -> usize {
-        // Phases' rows are contiguous and increasing; find the last phase starting ≤ row.
-        self.phases
-            .iter()
-            .rposition(|p| p.defect_row0 <= row)
-            .unwrap_or(0)
+        phase_of_row(&self.phases, row)
     }
 
     /// The phases' points: (phase, τ, time, states, controls) for output and refinement.
@@ -2008,86 +2241,49 @@ impl Nlp for Transcription<'_> {
         self.jac_entries.clone()
     }
     fn jacobian_values(&mut self, y: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        use rayon::prelude::*;
         self.stopped()?;
         let x = self.unscale(y);
         let mut changed: Option<TranscriptionError> = None;
         let r = (|| {
             self.eval_points(&x, true).map_err(eval_err)?;
-            values.fill(0.0);
-            for &(idx, c) in &self.jac_const {
-                values[idx] += c;
+            // The rows' blocks in parallel (each block its own run of `values`).
+            let mut parts: Vec<(&JacBlock, &mut [f64])> = Vec::with_capacity(self.jac_blocks.len());
+            let mut rest = &mut *values;
+            let mut at = 0;
+            for b in &self.jac_blocks {
+                let (part, tail) = std::mem::take(&mut rest).split_at_mut(b.vals.end - at);
+                parts.push((b, part));
+                rest = tail;
+                at = b.vals.end;
             }
-            for dp in &self.dyn_plans {
-                let pi = self.phase_of_row(dp.row);
-                let ph = &self.phases[pi];
-                let d = ph.dims;
-                let (no, nz) = (d.nout(), d.nz());
-                let big_t = x[ph.tf] - x[ph.t0];
-                let base = (dp.point * no + dp.comp) * nz;
-                let jr = &self.jac[pi][base..base + nz];
-                let f = self.out[pi][dp.point * no + dp.comp];
-                let has_u = ph.points[dp.point].u.is_some();
-                let na = d.nx + if has_u { d.nu } else { 0 };
-                let mut bad = None;
-                for a in 0..na {
-                    if !put(values, dp.idx[a], dp.coef * big_t * jr[a]) {
-                        bad.get_or_insert(a);
-                    }
-                }
-                let tau = ph.points[dp.point].spec.tau;
-                let ft = jr[d.nx + d.nu];
-                if !put(
-                    values,
-                    dp.idx[na],
-                    dp.coef * (-f + big_t * ft * (1.0 - tau)),
-                ) {
-                    bad.get_or_insert(na);
-                }
-                if !put(values, dp.idx[na + 1], dp.coef * (f + big_t * ft * tau)) {
-                    bad.get_or_insert(na + 1);
-                }
-                if let Some(a) = bad {
-                    let e = self.structure_changed(
-                        pi,
-                        dp.point,
-                        &x,
-                        self.describe_row(dp.row),
-                        self.local_name(pi, has_u, a),
-                    );
-                    return Err(eval_err(changed.insert(e).clone()));
-                }
-            }
-            for pp in &self.path_plans {
-                let pi = self.phase_of_row(pp.row);
-                let ph = &self.phases[pi];
-                let d = ph.dims;
-                let (no, nz) = (d.nout(), d.nz());
-                let base = (pp.point * no + d.nx + pp.k) * nz;
-                let jr = &self.jac[pi][base..base + nz];
-                let na = d.nx + d.nu;
-                let mut bad = None;
-                for a in 0..na {
-                    if !put(values, pp.idx[a], jr[a]) {
-                        bad.get_or_insert(a);
-                    }
-                }
-                let tau = ph.points[pp.point].spec.tau;
-                if !put(values, pp.idx[na], jr[na] * (1.0 - tau)) {
-                    bad.get_or_insert(na);
-                }
-                if !put(values, pp.idx[na + 1], jr[na] * tau) {
-                    bad.get_or_insert(na + 1);
-                }
-                if let Some(a) = bad {
-                    let e = self.structure_changed(
-                        pi,
-                        pp.point,
-                        &x,
-                        self.describe_row(pp.row),
-                        self.local_name(pi, true, a),
-                    );
-                    return Err(eval_err(changed.insert(e).clone()));
-                }
+            let fill = self.jac_fill();
+            let xr = &x[..];
+            let min_len = if self.parallel { 1 } else { parts.len().max(1) };
+            // The first plan (dynamics before path plans, in list order) with a value left
+            // out of the structure, as the serial fill would find it.
+            let bad = parts
+                .par_iter_mut()
+                .with_min_len(min_len)
+                .filter_map(|(b, part)| fill.block(xr, b, part))
+                .min();
+            if let Some((kind, k, a)) = bad {
+                let (pi, point, row) = if kind == 0 {
+                    let dp = &self.dyn_plans[k];
+                    (self.phase_of_row(dp.row), dp.point, dp.row)
+                } else {
+                    let pp = &self.path_plans[k];
+                    (self.phase_of_row(pp.row), pp.point, pp.row)
+                };
+                let has_u = kind == 1 || self.phases[pi].points[point].u.is_some();
+                let e = self.structure_changed(
+                    pi,
+                    point,
+                    &x,
+                    self.describe_row(row),
+                    self.local_name(pi, has_u, a),
+                );
+                return Err(eval_err(changed.insert(e).clone()));
             }
             let mut e = [0.0; crate::model::MAX_POINT_INPUTS];
             let mut ge = [0.0; crate::model::MAX_POINT_INPUTS];
@@ -2109,8 +2305,8 @@ impl Nlp for Transcription<'_> {
             self.structure_error.get_or_insert(e);
         }
         r?;
-        for (v, &(r, c)) in values.iter_mut().zip(&self.jac_entries) {
-            *v *= self.x_scale[c] / self.g_scale[r];
+        for (v, s) in values.iter_mut().zip(&self.jac_scale) {
+            *v *= s;
         }
         Ok(())
     }
@@ -2135,17 +2331,6 @@ impl Nlp for Transcription<'_> {
             .collect();
         let r = (|| {
             values.fill(0.0);
-            // Aggregate defect multipliers per point and state: w_f[point][comp].
-            let mut wf: Vec<Vec<f64>> = self
-                .phases
-                .iter()
-                .map(|p| vec![0.0; p.points.len() * p.dims.nx])
-                .collect();
-            for dp in &self.dyn_plans {
-                let pi = self.phase_of_row(dp.row);
-                let nx = self.phases[pi].dims.nx;
-                wf[pi][dp.point * nx + dp.comp] += dp.coef * lam[dp.row];
-            }
             let parallel = self.parallel;
             // The Jacobian's recordings are at this point (bitwise): sweeps only.
             let kept = !self.tapes_x.is_empty()
@@ -2165,7 +2350,7 @@ impl Nlp for Transcription<'_> {
                 let wl_phase = sigma * self.problem.phases[pi].lagrange_weight;
                 let model = &*self.problem.phases[pi].model;
                 let active = self.active[pi];
-                let wf_phase = &wf[pi];
+                let (wf_ptr, wf_ent) = &self.wf_plans[pi];
                 // Per point (in parallel if asked): [Hessian nz×nz, ∇φ_T nz, flag] (flag 1 =
                 // computed).
                 let buf = &mut self.hbuf[pi][..ph.points.len() * stride];
@@ -2180,7 +2365,13 @@ impl Nlp for Transcription<'_> {
                             if p.u.is_none() {
                                 return Ok(());
                             }
-                            let wfj = &wf_phase[j * d.nx..(j + 1) * d.nx];
+                            // The defect multipliers on this point's dynamics, per state
+                            // (summed in the order of the dynamics plans).
+                            let mut wf_buf = [0.0; crate::model::MAX_POINT_INPUTS];
+                            for &(comp, coef, row) in &wf_ent[wf_ptr[j]..wf_ptr[j + 1]] {
+                                wf_buf[comp] += coef * lam[row];
+                            }
+                            let wfj = &wf_buf[..d.nx];
                             let wp: &[f64] = match p.path_row {
                                 Some(r0) => &lam[r0..r0 + d.np],
                                 None => &[],
@@ -2344,8 +2535,8 @@ impl Nlp for Transcription<'_> {
             self.structure_error.get_or_insert(e);
         }
         r?;
-        for (v, &(a, b)) in values.iter_mut().zip(&self.hess_entries) {
-            *v *= self.x_scale[a] * self.x_scale[b];
+        for (v, s) in values.iter_mut().zip(&self.hess_scale) {
+            *v *= s;
         }
         Ok(())
     }
@@ -2357,6 +2548,69 @@ impl Nlp for Transcription<'_> {
         match &mut self.on_iteration {
             Some(f) => f(info),
             None => true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+    use crate::nlp::Nlp;
+
+    /// The Jacobian filled in row blocks (in parallel inside a pool) equals, bit for bit, the
+    /// fill of all rows as one block, on the benchmark problems (three-phase Delta III with
+    /// linkage and boundary rows, both transcriptions); the problems do split into blocks.
+    #[test]
+    fn blocked_jacobian_fill_equals_one_block() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for (file, method) in [
+            ("betts-shuttle-crossrange.toml", Method::HermiteSimpson),
+            ("delta-iii-ascent-eci.toml", Method::HermiteSimpson),
+            ("delta-iii-ascent-eci.toml", Method::Radau { degree: 4 }),
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../examples/trajopt")
+                .join(file);
+            let case = crate::ocp_file::load_problem(&path).unwrap_or_else(|e| panic!("{e}"));
+            let meshes: Vec<Mesh> = case
+                .problem
+                .phases
+                .iter()
+                .map(|_| Mesh::uniform(8))
+                .collect();
+            let mut tr = Transcription::new(&case.problem, method, &meshes).unwrap();
+            assert!(tr.jac_blocks.len() > 1, "{file} {method:?}: one block");
+            let mut y = vec![0.0; tr.n_vars()];
+            tr.initial_point(&mut y);
+            let nnz = tr.nonzeros().0;
+            tr.parallel = true;
+            let mut blocked = vec![f64::NAN; nnz];
+            pool.install(|| tr.jacobian_values(&y, &mut blocked))
+                .unwrap();
+            assert_eq!(
+                tr.jac_blocks.last().map(|b| b.vals.end),
+                Some(nnz),
+                "{file}"
+            );
+            tr.jac_blocks = vec![JacBlock {
+                vals: 0..nnz,
+                consts: 0..tr.jac_const.len(),
+                dyns: 0..tr.dyn_plans.len(),
+                paths: 0..tr.path_plans.len(),
+            }];
+            let mut one = vec![f64::NAN; nnz];
+            tr.jacobian_values(&y, &mut one).unwrap();
+            assert!(
+                blocked
+                    .iter()
+                    .zip(&one)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{file} {method:?}"
+            );
         }
     }
 }
