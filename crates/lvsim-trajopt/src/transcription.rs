@@ -359,6 +359,11 @@ struct JacBlock {
     paths: std::ops::Range<usize>,
 }
 
+/// One phase's dynamics plans by point: `(ptr, entries)`, point `j`'s plans are
+/// `entries[ptr[j]..ptr[j + 1]]` as `(state, coefficient, row)` ([`Transcription`]'s
+/// `wf_plans`).
+type WfPlans = (Vec<usize>, Vec<(usize, f64, usize)>);
+
 /// Number of row blocks of the Jacobian fill (a fixed number: the values do not depend on
 /// it; about four tasks per thread on two to four threads).
 const JAC_BLOCKS: usize = 16;
@@ -512,7 +517,7 @@ pub struct Transcription<'p> {
     /// Per phase, the dynamics plans by point (compressed: point `j`'s are
     /// `entries[ptr[j]..ptr[j + 1]]`, as `(state, coefficient, row)` in plan order): the
     /// weights `w_f` of the point's dynamics in the Hessian of the Lagrangian.
-    wf_plans: Vec<(Vec<usize>, Vec<(usize, f64, usize)>)>,
+    wf_plans: Vec<WfPlans>,
     /// Linear rows: (row, [(var, coef)]) — linkages, control rates, durations.
     linear_rows: Vec<(usize, Vec<(usize, f64)>)>,
     // Work buffers.
@@ -1475,7 +1480,7 @@ impl<'p> Transcription<'p> {
             .map(|&(a, b)| x_scale[a] * x_scale[b])
             .collect();
         let jac_blocks = jac_blocks(m, &jb.entries, &jac_const, &dyn_plans, &path_plans);
-        let mut wf_plans: Vec<(Vec<usize>, Vec<(usize, f64, usize)>)> = phases
+        let mut wf_plans: Vec<WfPlans> = phases
             .iter()
             .map(|p| (vec![0usize; p.points.len() + 1], Vec::new()))
             .collect();
