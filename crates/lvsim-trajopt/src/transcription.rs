@@ -393,7 +393,7 @@ fn jac_blocks(
     if !sorted || m == 0 {
         return one;
     }
-    // Row r's entries start at `first[r]`.
+    // Row r's entries start at `first_at(r)`.
     let first_at = |r: usize| entries.partition_point(|e| e.0 < r);
     let total = dyns.len() + paths.len();
     let mut blocks = Vec::with_capacity(JAC_BLOCKS);
@@ -1644,18 +1644,41 @@ impl<'p> Transcription<'p> {
                 };
             let out = &mut self.out[pi][..npts * no];
             // The failing point of lowest index (no allocation: a parallel min-reduction).
+            // With the Jacobians, the union of the points' active inputs (an input believed
+            // inert with a non-zero column is seeded from now on), found in the same pass.
+            let mut seen = InputMask::empty();
             let first_error = if with_jac {
                 let jac = &mut self.jac[pi][..npts * no * nz];
                 let tapes = &mut self.tapes[pi][..npts];
-                out.par_chunks_mut(no)
+                let points = &ph.points;
+                let (err, mask) = out
+                    .par_chunks_mut(no)
                     .zip(jac.par_chunks_mut(no * nz))
                     .zip(tapes.par_iter_mut())
                     .enumerate()
                     .with_min_len(par_min_points(npts, self.parallel))
-                    .filter_map(|(j, ((o, jc), tp))| {
-                        one(j, o, Some((jc, tp))).err().map(|e| (j, e))
+                    .map(|(j, ((o, jc), tp))| match one(j, o, Some((&mut *jc, tp))) {
+                        Err(e) => (Some((j, e)), InputMask::empty()),
+                        Ok(()) => {
+                            let mut m = InputMask::empty();
+                            if points[j].u.is_some() {
+                                m.widen_from_jacobian(d, jc);
+                            }
+                            (None, m)
+                        }
                     })
-                    .min_by_key(|(j, _)| *j)
+                    .reduce(
+                        || (None, InputMask::empty()),
+                        |(ea, ma), (eb, mb)| {
+                            let e = match (ea, eb) {
+                                (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+                                (a, b) => a.or(b),
+                            };
+                            (e, InputMask(ma.0 | mb.0))
+                        },
+                    );
+                seen = mask;
+                err
             } else {
                 out.par_chunks_mut(no)
                     .enumerate()
@@ -1671,15 +1694,7 @@ impl<'p> Transcription<'p> {
                 });
             }
             if with_jac {
-                // An input believed inert with a non-zero column: seed it from now on.
-                for (j, jac) in self.jac[pi][..npts * no * nz]
-                    .chunks_exact(no * nz)
-                    .enumerate()
-                {
-                    if self.phases[pi].points[j].u.is_some() {
-                        self.active[pi].widen_from_jacobian(d, jac);
-                    }
-                }
+                self.active[pi] = InputMask(self.active[pi].0 | seen.0);
             }
             self.evaluations[usize::from(with_jac)] += npts;
         }
