@@ -848,6 +848,17 @@ mod tests {
         assert_eq!(postorder(&parent), vec![2, 1, 0]);
     }
 
+    /// A dumped KKT matrix of `tests/data` with its AMD and split orderings.
+    fn amd_and_split(name: &str) -> (crate::generate::UpperCsr, Ordered, Ordered) {
+        let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+        let a = crate::generate::parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let (n, rp, cols) = (a.n, &a.row_ptr, &a.cols);
+        let adj = adjacency(n, rp, cols);
+        let amd = Ordered::new(n, rp, cols, amd_order(n, &adj).unwrap());
+        let alt = Ordered::new(n, rp, cols, split_order(n, &adj, &amd).unwrap());
+        (a, amd, alt)
+    }
+
     /// The split ordering on real IPOPT KKT matrices (shuttle HS 20, first and 50th
     /// factorization): AMD's work (`Σ cc²`) to 1 % — measured 0.3 % less — and halves
     /// balanced to within 10 % (measured 49.1 % for the lighter one).
@@ -856,13 +867,7 @@ mod tests {
         const WORK_TOL: f64 = 1.01;
         const MIN_BALANCE: f64 = 0.45;
         for name in ["kkt-n568-1.txt", "kkt-n568-50.txt"] {
-            let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-            let a =
-                crate::generate::parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap();
-            let (n, rp, cols) = (a.n, &a.row_ptr, &a.cols);
-            let adj = adjacency(n, rp, cols);
-            let amd = Ordered::new(n, rp, cols, amd_order(n, &adj).unwrap());
-            let alt = Ordered::new(n, rp, cols, split_order(n, &adj, &amd).unwrap());
+            let (_, amd, alt) = amd_and_split(name);
             assert!(
                 alt.work() <= WORK_TOL * amd.work(),
                 "{name}: {} vs {}",
@@ -885,13 +890,8 @@ mod tests {
     #[test]
     fn relabelled_tree_and_counts_equal_recomputed() {
         for name in ["kkt-n568-1.txt", "kkt-n568-50.txt"] {
-            let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-            let a =
-                crate::generate::parse_triplets(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let (a, amd, alt) = amd_and_split(name);
             let (n, rp, cols) = (a.n, &a.row_ptr, &a.cols);
-            let adj = adjacency(n, rp, cols);
-            let amd = Ordered::new(n, rp, cols, amd_order(n, &adj).unwrap());
-            let alt = Ordered::new(n, rp, cols, split_order(n, &adj, &amd).unwrap());
             for o in [&amd, &alt] {
                 let rows = permuted_lower(n, &o.iperm, rp, cols, false);
                 let parent = etree(n, &rows);
